@@ -1,9 +1,11 @@
+#pragma once
 // The standard speed scenarios, shared by `hopper bench` and the Google
 // Benchmarks in tests/bench: a hopper of the fig1 preset at a given size,
 // filled and settled behind a closed gate (with strong damping, to settle
 // quickly), then set back to the preset's contact law and opened, so that
 // what is timed is a dense, discharging hopper as in the paper's Fig. 1.
-#pragma once
+// Every timed run starts from the same settled state (a checkpoint kept in
+// memory), so repeats and thread counts time the same steps.
 
 #include <cstdint>
 #include <memory>
@@ -13,14 +15,14 @@
 
 namespace hopper {
 
-struct BenchScenario {
-  std::string name;       // "fig1", "fig1-50k", ...
-  int64_t particles = 1500;
-  int threads = 1;
-};
-
-// Builds the settled, opened hopper (takes a while for large N).
+// The settled, opened hopper of `particles` grains, on `threads` threads.
+// The first call for a size settles it (takes a while for large N: about
+// 0.3 s of simulated time); later calls restore the kept state.
 std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads);
+
+// Steps timed per run by default: the windows the LAMMPS peer is timed over
+// (tests/bench/lammps): 30,000 steps up to 5,000 grains, 10,000 above.
+int64_t default_window_steps(int64_t particles);
 
 struct BenchResult {
   int64_t steps = 0;
@@ -29,7 +31,7 @@ struct BenchResult {
   double mean_grains = 0;
 };
 
-// Steps `sim` for at least `min_wall_s` seconds (whole batches of 100 steps).
-BenchResult time_steps(Simulation& sim, double min_wall_s);
+// Steps `sim` `steps` times (whole batches of 100) and times it.
+BenchResult time_steps(Simulation& sim, int64_t steps);
 
 }  // namespace hopper

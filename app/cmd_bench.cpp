@@ -13,7 +13,7 @@ namespace {
 struct BenchArgs {
   std::vector<int> threads;
   std::vector<int64_t> particles;
-  double seconds = 3;
+  int64_t steps = 0;   // 0: default_window_steps
   int repeats = 3;
 };
 
@@ -25,24 +25,31 @@ int bench_command(BenchArgs a) {
   for (int64_t n : a.particles)
     if (n < 10 || n > 5000000)
       throw UsageError("--particles " + std::to_string(n) + ": allowed 10..5000000");
-  if (!(a.seconds > 0 && a.seconds <= 3600)) throw UsageError("--seconds: allowed (0, 3600]");
+  if (a.steps < 0 || a.steps > 100000000 || a.steps % 100 != 0)
+    throw UsageError("--steps " + std::to_string(a.steps) +
+                     ": allowed a multiple of 100 in 100..100000000 (0: the default windows)");
   if (a.repeats < 1 || a.repeats > 100) throw UsageError("--repeats: allowed 1..100");
-  std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging\n");
-  std::printf("%10s %8s %14s %14s %12s\n", "particles", "threads", "median p-st/s", "min..max",
-              "steps/s");
+  std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging;\n"
+              "every run starts from the same settled state, median of %d runs\n", a.repeats);
+  std::printf("%10s %8s %8s %14s %18s %10s %10s\n", "particles", "threads", "steps",
+              "median p-st/s", "min..max", "steps/s", "grains");
   for (int64_t n : a.particles) {
+    const int64_t steps = a.steps > 0 ? a.steps : default_window_steps(n);
     for (int t : a.threads) {
-      auto sim = make_settled_hopper(n, t);
-      std::vector<double> rates;
-      double steps_per_s = 0;
+      std::vector<BenchResult> runs;
       for (int r = 0; r < a.repeats; ++r) {
-        BenchResult b = time_steps(*sim, a.seconds / a.repeats);
-        rates.push_back(b.particle_steps_per_s);
-        steps_per_s = static_cast<double>(b.steps) / b.wall_s;
+        auto sim = make_settled_hopper(n, t);
+        runs.push_back(time_steps(*sim, steps));
       }
-      std::sort(rates.begin(), rates.end());
-      std::printf("%10lld %8d %14.3g %6.3g..%-6.3g %12.0f\n", static_cast<long long>(n), t,
-                  rates[rates.size() / 2], rates.front(), rates.back(), steps_per_s);
+      std::sort(runs.begin(), runs.end(), [](const BenchResult& x, const BenchResult& y) {
+        return x.particle_steps_per_s < y.particle_steps_per_s;
+      });
+      const BenchResult& med = runs[runs.size() / 2];
+      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f\n",
+                  static_cast<long long>(n), t, static_cast<long long>(steps),
+                  med.particle_steps_per_s, runs.front().particle_steps_per_s,
+                  runs.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
+                  med.mean_grains);
       std::fflush(stdout);
     }
   }
@@ -54,7 +61,9 @@ CommandRegistrar reg(60, [](CLI::App& root) {
   CLI::App* c = root.add_subcommand("bench", "Measure particle-steps per second of the standard scenarios");
   c->add_option("--threads", args->threads, "Thread counts to measure (default 1 2)");
   c->add_option("--particles", args->particles, "Hopper sizes to measure (default 1500 50000)");
-  c->add_option("--seconds", args->seconds, "Wall time measured per case, s (default 3)");
+  c->add_option("--steps", args->steps,
+                "Steps timed per run (default: 30000 up to 5000 grains, 10000 above, as the "
+                "LAMMPS peer in tests/bench/lammps)");
   c->add_option("--repeats", args->repeats, "Repeats per case; the median is reported (default 3)");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });

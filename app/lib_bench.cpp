@@ -1,49 +1,71 @@
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <thread>
 
 #include "app/bench.h"
 #include "app/preset_io.h"
+#include "engine/checkpoint.h"
 
 namespace hopper {
+namespace {
 
-std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads) {
+std::string settle(int64_t particles) {
   Params p = load_preset("fig1");
   p.particles.count = particles;
-  p.run.threads = threads;
+  // the settling is not timed: as many threads as the machine has (the
+  // state reached does not depend on it)
+  p.run.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   p.hopper.gate_closed = true;
   // a lower loose fill and strong normal damping settle the pile quickly;
   // the preset's damping is restored before the timed part
   p.particles.fill_factor = 2.0;
   const double gamma = p.contact.gamma_hz;
   p.contact.gamma_hz = 5000;
-  auto sim = std::make_unique<Simulation>(p);
+  Simulation sim(p);
   // settle: until the rms speed is below 1 cm/s, or 1 s of simulated time
-  const double dt = p.run.dt_s;
-  const int64_t max_steps = static_cast<int64_t>(1.0 / dt);
+  const int64_t max_steps = static_cast<int64_t>(1.0 / p.run.dt_s);
   for (int64_t s = 0; s < max_steps; s += 1000) {
-    sim->run(1000);
-    double ke = sim->kinetic_energy_erg(), m = 0;
-    for (double mi : sim->grains().m) m += mi;
-    if (sim->time_s() > 0.05 && std::sqrt(2 * ke / m) < 1.0) break;
+    sim.run(1000);
+    double ke = sim.kinetic_energy_erg(), m = 0;
+    for (double mi : sim.grains().m) m += mi;
+    if (sim.time_s() > 0.05 && std::sqrt(2 * ke / m) < 1.0) break;
   }
-  sim->set("contact.gamma_hz", gamma);
-  sim->set_gate(false);
-  return sim;
+  sim.set("contact.gamma_hz", gamma);
+  sim.set_gate(false);
+  return checkpoint_bytes(sim, "bench: settled fig1 hopper");
 }
 
-BenchResult time_steps(Simulation& sim, double min_wall_s) {
+}  // namespace
+
+std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads) {
+  static std::mutex mu;
+  static std::map<int64_t, std::string> kept;
+  std::string* bytes;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    auto& b = kept[particles];
+    if (b.empty()) b = settle(particles);
+    bytes = &b;
+  }
+  return restore_checkpoint(*bytes, "the settled bench hopper", threads).sim;
+}
+
+int64_t default_window_steps(int64_t particles) { return particles <= 5000 ? 30000 : 10000; }
+
+BenchResult time_steps(Simulation& sim, int64_t steps) {
   BenchResult r;
   double grains = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (;;) {
+  while (r.steps < steps) {
     for (int k = 0; k < 100; ++k) {
       grains += static_cast<double>(sim.in_hopper());
       sim.step();
     }
     r.steps += 100;
-    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (r.wall_s >= min_wall_s) break;
   }
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.particle_steps_per_s = grains / r.wall_s;
   r.mean_grains = grains / static_cast<double>(r.steps);
   return r;

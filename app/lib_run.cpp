@@ -349,7 +349,10 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
     throw ParamError("--duration " + std::to_string(o.duration_s) +
                      ": out of range; allowed: (0, 10000] s of simulated time");
   const bool write = !o.out_dir.empty();
-  const int64_t ck_every = checkpoint_interval_steps(p, o);
+  // what the engine runs with: the classroom mode's softened contacts and
+  // longer time step (params.h), from which steps and frame times follow
+  const Params e = effective_params(p);
+  const int64_t ck_every = checkpoint_interval_steps(e, o);
   if (write) {
     // a run resuming from the checkpoint in its own directory replaces it
     std::error_code ec;
@@ -363,14 +366,14 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
   auto out_path = [&](const char* name) { return (fs::path(o.out_dir) / name).string(); };
 
   // refused before anything is allocated (engine/memory_estimate.h)
-  check_memory_fits(p, o.duration_s);
+  check_memory_fits(e, o.duration_s);
   std::unique_ptr<Simulation> fresh;
   if (!o.resume) fresh = std::make_unique<Simulation>(p);
   Simulation& sim = o.resume ? *o.resume : *fresh;
   const int64_t start_step = sim.steps();
   if (o.warnings && sim.time_step_check().warn)
     std::fprintf(stderr, "hopper: warning: %s\n", sim.time_step_check().message.c_str());
-  Measurements meas(p);
+  Measurements meas(e);
   if (write) meas.keep_full_spacetime(true);
   std::unique_ptr<FrameFile> frames;
   if (write) {
@@ -380,7 +383,7 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
   sim.add_observer([&meas](const Simulation& s) { meas.observe(s); });
   // a resumed run goes on to the same end as the run it continues
   const int64_t steps =
-      static_cast<int64_t>(std::llround(o.duration_s / p.run.dt_s)) - start_step;
+      static_cast<int64_t>(std::llround(o.duration_s / e.run.dt_s)) - start_step;
   if (o.resume && steps <= 0)
     throw UsageError("--resume " + o.resume_path + ": the checkpoint is at t = " +
                      std::to_string(sim.time_s()) + " s, not before --duration " +

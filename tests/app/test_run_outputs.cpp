@@ -173,7 +173,9 @@ TEST(RunOutputs, EveryFileIsWrittenWithItsLayout) {
     EXPECT_NE(j.find(std::string("\"") + k + "\""), std::string::npos) << k;
   EXPECT_DOUBLE_EQ(json_number(j, "frames", "density"), static_cast<double>(frames));
   EXPECT_DOUBLE_EQ(json_number(j, "flow_rate_per_s"), r.flow_rate_per_s);
-  if (r.spectrum_ok) EXPECT_DOUBLE_EQ(json_number(j, "alpha"), r.alpha);
+  if (r.spectrum_ok) {
+    EXPECT_DOUBLE_EQ(json_number(j, "alpha"), r.alpha);
+  }
 }
 
 TEST(RunOutputs, SameRunSameFiles) {
@@ -250,3 +252,23 @@ TEST(RunOutputs, BadMeasurementSettingsExitWithCode2) {
 }
 
 }  // namespace
+
+// The fast classroom mode runs the simulated time asked for, on its longer
+// step: 1/√s times fewer steps, and frames at the softened step's times.
+TEST(RunOutputs, ClassroomModeRunsTheAskedSimulatedTime) {
+  TempDir dir;
+  RunOptions o;
+  o.duration_s = 0.02;
+  o.out_dir = dir.path.string();
+  Params p = small_run();
+  p.run.stiffness_scale = 0.25;   // Δt' = 2 Δt
+  const RunResult r = run_simulation(p, o);
+  EXPECT_EQ(r.steps, std::llround(o.duration_s / (2 * p.run.dt_s)));
+  EXPECT_NEAR(r.sim_time_s, o.duration_s, 2 * p.run.dt_s);   // whole steps of Δt'
+  // the probe rows are spaced by frame_steps of the softened step
+  const auto rows = lines(slurp(dir.path / "probe.csv"));
+  ASSERT_GE(rows.size(), 3u);
+  const double t1 = std::strtod(rows[1].substr(rows[1].find(',') + 1).c_str(), nullptr);
+  const double t2 = std::strtod(rows[2].substr(rows[2].find(',') + 1).c_str(), nullptr);
+  EXPECT_NEAR(t2 - t1, p.measure.frame_steps * 2 * p.run.dt_s, 1e-12);
+}

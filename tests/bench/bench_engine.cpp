@@ -2,22 +2,16 @@
 // (the fig1 preset) at 1500 and 50,000 grains, on one and two threads.
 #include <benchmark/benchmark.h>
 
-#include <map>
 #include <memory>
 
 #include "app/bench.h"
 
 namespace {
 
-hopper::Simulation& settled(int64_t n, int threads) {
-  static std::map<std::pair<int64_t, int>, std::unique_ptr<hopper::Simulation>> cache;
-  auto& s = cache[{n, threads}];
-  if (!s) s = hopper::make_settled_hopper(n, threads);
-  return *s;
-}
-
 void BM_HopperStep(benchmark::State& state) {
-  auto& sim = settled(state.range(0), static_cast<int>(state.range(1)));
+  // every run from the same settled state (not timed)
+  auto s = hopper::make_settled_hopper(state.range(0), static_cast<int>(state.range(1)));
+  auto& sim = *s;
   double grains = 0;
   for (auto _ : state) {
     grains += static_cast<double>(sim.in_hopper());

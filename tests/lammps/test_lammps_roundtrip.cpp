@@ -160,8 +160,14 @@ TEST(LammpsRoundTrip, DischargeMatchesHoppersOwnRunOnOneAndTwoRanks) {
 
   // the outputs of hopper run exist for the imports too
   for (const char* run : {"imp1", "imp2", "ours"})
-    for (const char* f : {"discharge.csv", "summary.json", "preset.toml"})
+    for (const char* f : {"discharge.csv", "summary.json", "preset.toml", "density_frames.bin",
+                          "probe.csv", "spectrum.csv", "spacetime.png", "mean_density.png"})
       EXPECT_TRUE(fs::exists(d / run / f)) << run << "/" << f;
+  // the same density frames: as many, of the same grid
+  for (const char* run : {"imp1", "imp2"})
+    EXPECT_EQ(fs::file_size(d / run / "density_frames.bin"),
+              fs::file_size(d / "ours" / "density_frames.bin"))
+        << run;
 
   // the same grains, the same flow
   const std::string ours = r.log("ours/summary.json");
