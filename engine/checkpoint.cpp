@@ -522,6 +522,7 @@ struct CheckpointAccess {
     L.grid.nx = static_cast<int>(gnx);
     L.grid.ny = static_cast<int>(gny);
     check_list(r, L, static_cast<size_t>(n), w.size());
+    L.index_entries(g);
     auto in_grid = [&](double x, double y) {
       double cx = (x - L.grid.x_min) / L.grid.cell, cy = (y - L.grid.y_min) / L.grid.cell;
       return std::fabs(cx) < kMaxCellIndex && std::fabs(cy) < kMaxCellIndex;

@@ -30,15 +30,24 @@ struct ContactCoeffs {
   double gamma = 0;     // 1/s
   double gamma_s = 0;   // 1/s
   double k_s = 0;       // g/s²
+  double inv_k_s = 0;   // s²/g: 1/k_s (0 when k_s = 0), set by with_inverses()
   double mu = 0;
   double dt = 0;        // s
   bool clamp = true;    // F_n ≥ 0
+
+  // the coefficients with inv_k_s filled in
+  ContactCoeffs with_inverses() const {
+    ContactCoeffs c = *this;
+    c.inv_k_s = k_s > 0.0 ? 1.0 / k_s : 0.0;
+    return c;
+  }
 };
 
 // One contact. dx, dy = r_j − r_i (cm); dvx, dvy = v_i − v_j (cm/s); R = sum
 // of radii (cm); spin = ω_i R_i + ω_j R_j (cm/s, 0 without rotation). Updates
 // the spring ds (cm), writes the force on i (g cm/s²) and F_t. Returns the
-// overlap (cm), ≤ 0 when the grains do not touch (then ds is reset).
+// overlap (cm), ≤ 0 when the grains do not touch (then ds is reset). `c`
+// comes with its inverses (ContactCoeffs::with_inverses).
 inline double contact_force(double dx, double dy, double dvx, double dvy, double R, double m_eff,
                             double spin, const ContactCoeffs& c, double& ds, double& fx,
                             double& fy, double& ft) {
@@ -71,7 +80,7 @@ inline double contact_force(double dx, double dy, double dvx, double dvy, double
     const double cap = c.mu * (fn > 0.0 ? fn : 0.0);
     if (std::fabs(f_t) > cap) {
       f_t = std::copysign(cap, f_t);
-      if (c.k_s > 0.0) s = -(f_t + c.gamma_s * m_eff * vt) / c.k_s;
+      if (c.k_s > 0.0) s = -(f_t + c.gamma_s * m_eff * vt) * c.inv_k_s;
     }
     ds = s;
   } else {

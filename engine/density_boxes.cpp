@@ -1,4 +1,5 @@
 #include "engine/density_boxes.h"
+#include "engine/target_clones.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,19 +69,7 @@ namespace {
 // NaN) go to the spare slot `outside`. The probe is a box of the axis
 // column, so `probe` is (column − axis)·4 + the row against the probe box
 // (0 below, 1 inside, 2 above): 1 exactly when the centre is in the probe.
-// (No clones under the sanitizers: their resolver runs before the sanitizer
-// runtime is up.)
-#if defined(__has_feature)
-#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
-#define HOPPER_NO_CLONES 1
-#endif
-#endif
-#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__) || defined(HOPPER_NO_CLONES)
-#define HOPPER_LOCATE_CLONES
-#else
-#define HOPPER_LOCATE_CLONES __attribute__((target_clones("avx2", "default")))
-#endif
-HOPPER_LOCATE_CLONES
+HOPPER_CLONES
 void locate(const double* __restrict__ x, const double* __restrict__ y, size_t n,
             int32_t* __restrict__ idx, int32_t* __restrict__ probe, double x0, double y0,
             double ib, int32_t cols, int32_t rows, int32_t outside, int32_t axis, double py0) {

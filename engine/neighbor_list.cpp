@@ -194,6 +194,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   tk.resize(col.size());
   s_fill.assign(trow.begin(), trow.end() - 1);
   for (uint32_t k = 0; k < col.size(); ++k) tk[s_fill[col[k]]++] = k;
+  index_entries(g);
 
   for (size_t i = 0; i < n; ++i) {
     g.x_ref[i] = g.x[i];
@@ -202,7 +203,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   ++builds;
 }
 
-void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_before) {
+void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_before,
+                                const Grains& g) {
   // old slot -> new slot, UINT32_MAX for the grains that leave
   auto& map = s_map;
   map.assign(n_before, 0);
@@ -258,6 +260,30 @@ void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_befo
   tk.resize(col.size());
   s_fill.assign(trow.begin(), trow.end() - 1);
   for (uint32_t k = 0; k < col.size(); ++k) tk[s_fill[col[k]]++] = k;
+  index_entries(g);
+}
+
+}  // namespace hopper
+
+namespace hopper {
+
+void NeighborList::index_entries(const Grains& g) {
+  const size_t n = row.empty() ? 0 : row.size() - 1;
+  owner.resize(col.size());
+  m_eff.resize(col.size());
+  wowner.resize(wcol.size());
+  wm.resize(wcol.size());
+  for (size_t i = 0; i < n; ++i) {
+    const double im = g.inv_m[i];
+    for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
+      owner[k] = static_cast<uint32_t>(i);
+      m_eff[k] = 1.0 / (im + g.inv_m[col[k]]);
+    }
+    for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
+      wowner[k] = static_cast<uint32_t>(i);
+      wm[k] = 1.0 / im;
+    }
+  }
 }
 
 }  // namespace hopper

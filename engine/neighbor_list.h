@@ -38,6 +38,8 @@ struct NeighborList {
   // grain-grain pairs, CSR by the lower slot
   std::vector<uint32_t> row;     // n+1
   std::vector<uint32_t> col;     // partner slot (> row owner)
+  std::vector<uint32_t> owner;   // the row's grain of each entry (the force phase runs over entries)
+  std::vector<double> m_eff;     // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
   std::vector<double> ds;        // cm, tangential spring
   std::vector<double> fx, fy;    // g cm/s², force on the row grain (the partner gets minus)
   std::vector<double> tq;        // g cm/s² (times cm below): F_t of the pair, for torques
@@ -46,6 +48,8 @@ struct NeighborList {
   // grain-wall pairs, CSR by grain slot
   std::vector<uint32_t> wrow;    // n+1
   std::vector<uint32_t> wcol;    // wall grain index
+  std::vector<uint32_t> wowner;  // the grain of each entry
+  std::vector<double> wm;        // g, the grain's mass m_i = 1/(1/m_i) (the wall grain's is infinite)
   std::vector<double> wds;       // cm, tangential spring
 
   CellGrid grid;
@@ -61,7 +65,8 @@ struct NeighborList {
   // Drops the grains in `gone` (sorted slots) from the list and renumbers
   // the rest as a compaction of the grain arrays would, keeping every
   // remaining pair and spring: removing grains needs no rebuild.
-  void remove_slots(const std::vector<uint32_t>& gone, size_t n_before);
+  // `g` is the grains after their compaction.
+  void remove_slots(const std::vector<uint32_t>& gone, size_t n_before, const Grains& g);
 
   // scratch of build() and remove_slots(), kept to avoid allocating
   struct Staged { uint32_t other; double ds; };
@@ -79,6 +84,10 @@ struct NeighborList {
   // Builds both lists for the grains in their current slots, restoring the
   // saved springs; records x_ref, y_ref.
   void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id);
+  // owner, m_eff, wowner and wm from the rows and the grains in their
+  // slots (build and remove_slots call it; a list read from a checkpoint
+  // needs it)
+  void index_entries(const Grains& g);
 };
 
 }  // namespace hopper

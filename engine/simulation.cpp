@@ -1,5 +1,7 @@
 #include "engine/simulation.h"
 
+#include "engine/contact_batch.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -397,26 +399,21 @@ void Simulation::compute_forces(size_t begin, size_t end) {
 
 template <bool kRotation>
 void Simulation::compute_forces_impl(size_t begin, size_t end) {
-  const ContactCoeffs c = coeffs_of(p_);
+  const ContactCoeffs c = coeffs_of(p_).with_inverses();
   NeighborList& L = nl_;
-  // local restrict pointers: the pair outputs never alias the grain inputs,
-  // and saying so lets the compiler keep the inputs in registers
+  // local restrict pointers: the pair outputs never alias the grain inputs
   const double* __restrict x = g_.x.data();
   const double* __restrict y = g_.y.data();
   const double* __restrict vx = g_.vx.data();
   const double* __restrict vy = g_.vy.data();
   const double* __restrict d = g_.d.data();
-  const double* __restrict inv_m = g_.inv_m.data();
   const double* __restrict om = g_.omega.data();
-  const uint32_t* __restrict row = L.row.data();
+  const uint32_t* __restrict owner = L.owner.data();
+  const double* __restrict pm = L.m_eff.data();
+  const double* __restrict wm = L.wm.data();
   const uint32_t* __restrict col = L.col.data();
-  double* __restrict ds = L.ds.data();
-  double* __restrict pfx = L.fx.data();
-  double* __restrict pfy = L.fy.data();
-  double* __restrict ptq = L.tq.data();
-  const uint32_t* __restrict wrow = L.wrow.data();
+  const uint32_t* __restrict wowner = L.wowner.data();
   const uint32_t* __restrict wcol = L.wcol.data();
-  double* __restrict wds = L.wds.data();
   const double* __restrict wx = w_.x.data();
   const double* __restrict wy = w_.y.data();
   const double* __restrict wd = w_.d.data();
@@ -425,38 +422,57 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ax = g_.ax.data();
   double* __restrict ay = g_.ay.data();
   double* __restrict alpha = g_.alpha.data();
-  for (size_t i = begin; i < end; ++i) {
-    const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i];
-    const double ri = 0.5 * d[i], imi = inv_m[i];
-    const double spin_i = kRotation ? om[i] * ri : 0.0;
-    for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
-      const uint32_t j = col[k];
-      const double rj = 0.5 * d[j];
-      const double m_eff = 1.0 / (imi + inv_m[j]);
-      const double spin = kRotation ? spin_i + om[j] * rj : 0.0;
-      double ft;
-      contact_force(x[j] - xi, y[j] - yi, vxi - vx[j], vyi - vy[j], ri + rj, m_eff, spin, c,
-                    ds[k], pfx[k], pfy[k], ft);
-      if (kRotation) ptq[k] = ft;
+  ContactBatch b;
+  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
+
+  // the grain pairs of rows [begin, end): gathered a batch at a time, the
+  // law evaluated over the batch (contact_batch.h), forces written per entry
+  const size_t k_end = L.row[end];
+  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kContactBatch) {
+    const size_t n = std::min(kContactBatch, k_end - k0);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = owner[k0 + q], j = col[k0 + q];
+      const double ri = 0.5 * d[i], rj = 0.5 * d[j];
+      b.dx[q] = x[j] - x[i];
+      b.dy[q] = y[j] - y[i];
+      b.dvx[q] = vx[i] - vx[j];
+      b.dvy[q] = vy[i] - vy[j];
+      b.R[q] = ri + rj;
+      b.m[q] = pm[k0 + q];
+      if (kRotation) b.spin[q] = om[i] * ri + om[j] * rj;
     }
-    // wall contacts: the wall grain has infinite mass, m_eff = m_i; their
-    // forces go straight to the grain (ax, ay and alpha hold them until the
-    // gather phase turns them into accelerations)
-    double fwx = 0, fwy = 0, tw = 0;
-    const double m_i = 1.0 / imi;
-    for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
-      const uint32_t w = wcol[k];
-      double fx, fy, ft;
-      contact_force(wx[w] - xi, wy[w] - yi, vxi - wvx[w], vyi - wvy[w], ri + 0.5 * wd[w], m_i,
-                    spin_i, c, wds[k], fx, fy, ft);
-      fwx += fx;
-      fwy += fy;
-      tw += ft;
-    }
-    ax[i] = fwx;
-    ay[i] = fwy;
-    alpha[i] = kRotation ? ri * tw : 0.0;
+    contact_forces_batch(b, n, kRotation, c, L.ds.data() + k0, L.fx.data() + k0,
+                         L.fy.data() + k0, kRotation ? L.tq.data() + k0 : ft);
   }
+
+  // wall contacts: the wall grain has infinite mass, m_eff = m_i; their
+  // forces go straight to the grain (ax, ay and alpha hold them until the
+  // gather phase turns them into accelerations), summed in entry order
+  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = 0.0;
+  const size_t w_end = L.wrow[end];
+  for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kContactBatch) {
+    const size_t n = std::min(kContactBatch, w_end - k0);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = wowner[k0 + q], w = wcol[k0 + q];
+      const double ri = 0.5 * d[i];
+      b.dx[q] = wx[w] - x[i];
+      b.dy[q] = wy[w] - y[i];
+      b.dvx[q] = vx[i] - wvx[w];
+      b.dvy[q] = vy[i] - wvy[w];
+      b.R[q] = ri + 0.5 * wd[w];
+      b.m[q] = wm[k0 + q];
+      if (kRotation) b.spin[q] = om[i] * ri;
+    }
+    contact_forces_batch(b, n, kRotation, c, L.wds.data() + k0, fx, fy, ft);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = wowner[k0 + q];
+      ax[i] += fx[q];
+      ay[i] += fy[q];
+      if (kRotation) alpha[i] += ft[q];
+    }
+  }
+  if (kRotation)
+    for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
 }
 
 double Simulation::kick_drift(size_t b, size_t e) {
@@ -578,7 +594,7 @@ void Simulation::remove_slots(const std::vector<uint32_t>& slots) {
   const size_t n_before = g_.size();
   permute(keep);  // an order shorter than the arrays compacts them
   // the list follows the compaction, unless it is to be rebuilt anyway
-  if (!need_rebuild_ && nl_.row.size() == n_before + 1) nl_.remove_slots(slots, n_before);
+  if (!need_rebuild_ && nl_.row.size() == n_before + 1) nl_.remove_slots(slots, n_before, g_);
   else need_rebuild_ = true;
 }
 

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
+#include "engine/contact_batch.h"
 #include "engine/rng.h"
 #include "engine/simulation.h"
 
@@ -215,4 +217,69 @@ TEST(Contact, FastClassroomModeKeepsRestitutionAndFriction) {
   q.run.stiffness_scale = 0.01;
   EXPECT_DOUBLE_EQ(effective_params(q).contact.mu, q.contact.mu);
   EXPECT_DOUBLE_EQ(effective_params(q).run.dt_s, q.run.dt_s * 10.0);
+}
+
+// The batch kernel the engine runs (contact_batch.h) is the law of
+// contact_law.h to the bit: random contacts, touching and apart, sticking
+// and slipping, on top of each other, with and without spin, for every
+// switch of the law (μ = 0, k_s = 0, the clamp), and batch sizes that are
+// not multiples of the vector width.
+TEST(Contact, BatchKernelIsTheScalarLawBitForBit) {
+  Rng rng(99, 1);
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int law = 0; law < 6; ++law) {
+    ContactCoeffs c;
+    c.Y = 1e6;
+    c.gamma = law == 1 ? 0.0 : 500;
+    c.gamma_s = law == 2 ? 0.0 : 250;
+    c.k_s = law == 3 ? 0.0 : 1000;
+    c.mu = law == 4 ? 0.0 : 0.5;
+    c.dt = 3.3e-6;
+    c.clamp = law != 5;
+    c = c.with_inverses();
+    for (bool spin : {false, true}) {
+      for (size_t n : {size_t{1}, size_t{3}, size_t{17}, kContactBatch}) {
+        ContactBatch b;
+        double ds[kContactBatch], ds_ref[kContactBatch];
+        for (size_t q = 0; q < n; ++q) {
+          const double R = rng.uniform(0.07, 0.13);
+          const double r = q % 7 == 0 ? 0.0 : R * rng.uniform(0.9, 1.2);   // some on top of each other
+          const double a = rng.uniform(0.0, 6.283185307179586);
+          b.dx[q] = r * std::cos(a);
+          b.dy[q] = r * std::sin(a);
+          b.dvx[q] = rng.uniform(-50.0, 50.0);
+          b.dvy[q] = rng.uniform(-50.0, 50.0);
+          b.R[q] = R;
+          b.m[q] = rng.uniform(2e-4, 1e-3);
+          b.spin[q] = rng.uniform(-20.0, 20.0);
+          // springs from sticking (small) to far beyond the cone (large)
+          ds[q] = ds_ref[q] = rng.uniform(-1.0, 1.0) * (q % 2 ? 1e-5 : 20.0);
+        }
+        double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
+        contact_forces_batch(b, n, spin, c, ds, fx, fy, ft);
+        int touching = 0, slipping = 0;
+        for (size_t q = 0; q < n; ++q) {
+          double rfx, rfy, rft;
+          const double s0 = ds_ref[q];
+          const double xi = contact_force(b.dx[q], b.dy[q], b.dvx[q], b.dvy[q], b.R[q], b.m[q],
+                                          spin ? b.spin[q] : 0.0, c, ds_ref[q], rfx, rfy, rft);
+          touching += xi > 0;
+          // a spring beyond the cone slips back by far more than v_t Δt
+          slipping += xi > 0 && std::fabs(ds_ref[q] - s0) > 1e-2;
+          ASSERT_TRUE(same(ds[q], ds_ref[q]) && same(fx[q], rfx) && same(fy[q], rfy) &&
+                      same(ft[q], rft))
+              << "law " << law << " spin " << spin << " n " << n << " entry " << q << ": batch ("
+              << ds[q] << ", " << fx[q] << ", " << fy[q] << ", " << ft[q] << ") scalar ("
+              << ds_ref[q] << ", " << rfx << ", " << rfy << ", " << rft << ")";
+        }
+        if (n == kContactBatch) {
+          EXPECT_GT(touching, 20) << "law " << law;
+          EXPECT_LT(touching, static_cast<int>(n)) << "law " << law;
+          if (c.k_s > 0 && c.mu > 0) {
+            EXPECT_GT(slipping, 5) << "law " << law;
+          }
+        }
+      }
+    }
+  }
 }
