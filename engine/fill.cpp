@@ -75,7 +75,9 @@ void random_fill(const Params& p, const HopperWalls& walls, const WallShape& sha
   for (double d : wg.d) dw_max = std::max(dw_max, d);
 
   const double H = walls.height_cm();
-  const double h_fill = std::min(fill_height_cm(p, walls, shape), H - 0.5 * d_max);
+  // below the lid's grains at H
+  const double h_fill =
+      std::min(fill_height_cm(p, walls, shape), H - 0.5 * walls.wall_d_cm() - 0.5 * d_max);
   const double W = walls.width_cm();
 
   // occupancy grid: a cell holds the grains and wall grains whose centres lie

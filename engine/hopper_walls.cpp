@@ -113,6 +113,18 @@ void HopperWalls::layout(const WallShape& s, WallGrains& out) const {
   out.clear();
   lay_chain(kLeft, s, out);
   lay_chain(kRight, s, out);
+  // the lid: overlapping wall grains (no gap a grain could pass) from wall
+  // to wall at y = H, the same whatever the shape below
+  {
+    const double dl = wall_d_cm_;
+    const int n = static_cast<int>(std::ceil(width_cm_ / (0.8 * dl)));
+    for (int k = 0; k <= n; ++k) {
+      out.x.push_back(-0.5 * width_cm_ + width_cm_ * k / n);
+      out.y.push_back(height_cm_);
+      out.d.push_back(dl);
+      out.id.push_back((kLid << 24) | static_cast<uint32_t>(k));
+    }
+  }
   if (s.gate > 0) {
     // a sliding gate: full-size wall grains, overlapping so that no gap
     // opens, whose closed places span the outlet on y = 0; while it closes

@@ -8,7 +8,10 @@
 // appear or vanish only at the top of the walls, far from the material. The
 // large/small pattern of the rough wall is drawn once per chain index from
 // the seed and kept through every change. The optional gate is a row of wall
-// grains across the outlet, grown from nothing when it closes.
+// grains across the outlet, slid in when it closes. The container is closed
+// at the top by a lid: a fixed row of wall grains across the whole width at
+// the height H, so that no grain bouncing up (elastic grains in a
+// recirculating hopper can) ever leaves it.
 //
 // Coordinates: the outlet's centre is the origin, y up, cm.
 #pragma once
@@ -28,7 +31,7 @@ struct WallShape {
   double gate = 0;         // 0 = open, 1 = closed (fraction of full gate grain size)
 };
 
-// wall grains, chain by chain (left, right, gate)
+// wall grains, chain by chain (left, right, gate, lid)
 struct WallGrains {
   std::vector<double> x, y, d;   // cm
   std::vector<uint32_t> id;      // chain << 24 | index along the chain
@@ -58,7 +61,7 @@ class HopperWalls {
   double height_cm() const { return height_cm_; }
   double wall_d_cm() const { return wall_d_cm_; }
 
-  static constexpr uint32_t kLeft = 0, kRight = 1, kGate = 2;
+  static constexpr uint32_t kLeft = 0, kRight = 1, kGate = 2, kLid = 3;
 
  private:
   friend struct CheckpointAccess;  // engine/checkpoint.cpp saves and restores the fields

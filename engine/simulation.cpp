@@ -620,7 +620,7 @@ bool Simulation::reinsert(size_t i) {
   const double lo = std::min(y_top + 2.0 * r, 0.9 * H);
   const double d0 = p_.d0_cm();
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const double hi = std::min(lo + (3.0 + 0.05 * attempt) * d0, H - r);
+    const double hi = std::min(lo + (3.0 + 0.05 * attempt) * d0, H - 0.5 * dw - r);   // below the lid
     double y = rng.uniform(lo, std::max(lo, hi));
     double half = hopper_.wall_x(shape_, y) - 0.5 * dw - r;
     if (half <= 0) continue;
@@ -761,6 +761,7 @@ int64_t Simulation::contact_count() const {
 
 bool Simulation::inside(double x, double y) const {
   if (!hopper_scene_) return true;
+  if (y >= hopper_.height_cm()) return false;   // at or above the lid
   const double ax = std::fabs(x);
   if (y < 0) {
     // falling out of the outlet: within a generous cone below it
