@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "engine/simulation.h"
 
@@ -18,7 +19,10 @@ namespace hopper {
 // The settled, opened hopper of `particles` grains, on `threads` threads.
 // The first call for a size settles it (takes a while for large N: about
 // 0.3 s of simulated time); later calls restore the kept state.
-std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads);
+// `sets` are KEY=VALUE overrides of the fig1 preset (as `hopper run --set`),
+// applied before the settling: each set of overrides is settled once.
+std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
+                                                const std::vector<std::string>& sets = {});
 
 // Steps timed per run by default: the windows the LAMMPS peer is timed over
 // (tests/bench/lammps): 30,000 steps up to 5,000 grains, 10,000 above.

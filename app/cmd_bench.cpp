@@ -6,6 +6,7 @@
 
 #include "app/bench.h"
 #include "app/command.h"
+#include "app/preset_io.h"
 
 namespace hopper {
 namespace {
@@ -14,6 +15,7 @@ struct BenchArgs {
   std::vector<int> threads;
   std::vector<int64_t> particles;
   int64_t steps = 0;   // 0: default_window_steps
+  std::vector<std::string> sets;
   int repeats = 3;
 };
 
@@ -29,6 +31,12 @@ int bench_command(BenchArgs a) {
     throw UsageError("--steps " + std::to_string(a.steps) +
                      ": allowed a multiple of 100 in 100..100000000 (0: the default windows)");
   if (a.repeats < 1 || a.repeats > 100) throw UsageError("--repeats: allowed 1..100");
+  {
+    // bad overrides are refused before any work
+    Params p = load_preset("fig1");
+    for (const auto& s : a.sets) apply_override(p, s);
+    validate(p);
+  }
   std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging;\n"
               "every run starts from the same settled state, median of %d runs\n", a.repeats);
   std::printf("%10s %8s %8s %14s %18s %10s %10s\n", "particles", "threads", "steps",
@@ -38,7 +46,7 @@ int bench_command(BenchArgs a) {
     for (int t : a.threads) {
       std::vector<BenchResult> runs;
       for (int r = 0; r < a.repeats; ++r) {
-        auto sim = make_settled_hopper(n, t);
+        auto sim = make_settled_hopper(n, t, a.sets);
         runs.push_back(time_steps(*sim, steps));
       }
       std::sort(runs.begin(), runs.end(), [](const BenchResult& x, const BenchResult& y) {
@@ -64,6 +72,9 @@ CommandRegistrar reg(60, [](CLI::App& root) {
   c->add_option("--steps", args->steps,
                 "Steps timed per run (default: 30000 up to 5000 grains, 10000 above, as the "
                 "LAMMPS peer in tests/bench/lammps)");
+  c->add_option("--set", args->sets,
+                "KEY=VALUE: change the fig1 preset before settling (as hopper run --set), "
+                "e.g. run.skin_d0=0.4");
   c->add_option("--repeats", args->repeats, "Repeats per case; the median is reported (default 3)");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });

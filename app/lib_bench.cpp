@@ -11,9 +11,10 @@
 namespace hopper {
 namespace {
 
-std::string settle(int64_t particles) {
+std::string settle(int64_t particles, const std::vector<std::string>& sets) {
   Params p = load_preset("fig1");
   p.particles.count = particles;
+  for (const auto& s : sets) apply_override(p, s);
   // the settling is not timed: as many threads as the machine has (the
   // state reached does not depend on it)
   p.run.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -39,14 +40,15 @@ std::string settle(int64_t particles) {
 
 }  // namespace
 
-std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads) {
+std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
+                                                const std::vector<std::string>& sets) {
   static std::mutex mu;
-  static std::map<int64_t, std::string> kept;
+  static std::map<std::pair<int64_t, std::vector<std::string>>, std::string> kept;
   std::string* bytes;
   {
     std::lock_guard<std::mutex> lock(mu);
-    auto& b = kept[particles];
-    if (b.empty()) b = settle(particles);
+    auto& b = kept[{particles, sets}];
+    if (b.empty()) b = settle(particles, sets);
     bytes = &b;
   }
   return restore_checkpoint(*bytes, "the settled bench hopper", threads).sim;
