@@ -21,6 +21,7 @@ add_library(hopper_engine STATIC
   checkpoint.cpp
   memory_estimate.cpp
   contact_batch.cpp
+  integrate.cpp
 )
 target_include_directories(hopper_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hopper_engine PUBLIC Threads::Threads Eigen3::Eigen PkgConfig::FFTW3)

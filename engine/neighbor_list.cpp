@@ -1,5 +1,7 @@
 #include "engine/neighbor_list.h"
 
+#include "engine/thread_pool.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -62,7 +64,8 @@ void NeighborList::bin(const Grains& g) {
   order = cell_items;
 }
 
-void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t max_id) {
+void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t max_id,
+                         ThreadPool* pool) {
   const size_t n = g.size();
   const int nx = grid.nx, ny = grid.ny;
   bin(g);
@@ -126,61 +129,97 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     }
   }
 
+  // the rows: each grain's partners in its own and the eight neighbouring
+  // cells, rows of contiguous grains on each thread into its own part, the
+  // parts then joined in grain order (the list is the same for any split)
   row.assign(n + 1, 0);
-  col.clear();
-  ds.clear();
   wrow.assign(n + 1, 0);
-  wcol.clear();
-  wds.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const double xi = g.x[i], yi = g.y[i], ri = 0.5 * g.d[i];
-    const int x0 = std::max(cx[i] - 1, 0), x1 = std::min(cx[i] + 1, nx - 1);
-    const int y0 = std::max(cy[i] - 1, 0), y1 = std::min(cy[i] + 1, ny - 1);
-    const uint32_t first = static_cast<uint32_t>(col.size());
-    for (int yy = y0; yy <= y1; ++yy) {
-      for (int xx = x0; xx <= x1; ++xx) {
-        const size_t c = static_cast<size_t>(yy) * nx + xx;
-        for (uint32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
-          const uint32_t j = cell_items[q];
-          if (j <= i) continue;
-          const double dx = g.x[j] - xi, dy = g.y[j] - yi;
-          const double cut = ri + 0.5 * g.d[j] + skin;
-          if (dx * dx + dy * dy < cut * cut) col.push_back(j);
+  const int T = pool && n >= 256 ? pool->size() : 1;
+  auto scan = [&](size_t b, size_t e, RowPart& P) {
+    P.col.clear();
+    P.ds.clear();
+    P.wcol.clear();
+    P.wds.clear();
+    for (size_t i = b; i < e; ++i) {
+      const double xi = g.x[i], yi = g.y[i], ri = 0.5 * g.d[i];
+      const int x0 = std::max(cx[i] - 1, 0), x1 = std::min(cx[i] + 1, nx - 1);
+      const int y0 = std::max(cy[i] - 1, 0), y1 = std::min(cy[i] + 1, ny - 1);
+      const size_t first = P.col.size();
+      for (int yy = y0; yy <= y1; ++yy) {
+        for (int xx = x0; xx <= x1; ++xx) {
+          const size_t c = static_cast<size_t>(yy) * nx + xx;
+          for (uint32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+            const uint32_t j = cell_items[q];
+            if (j <= i) continue;
+            const double dx = g.x[j] - xi, dy = g.y[j] - yi;
+            const double cut = ri + 0.5 * g.d[j] + skin;
+            if (dx * dx + dy * dy < cut * cut) P.col.push_back(j);
+          }
         }
       }
-    }
-    // keep each row in slot order: the force sums then follow the memory order
-    insertion_sort(col.data() + first, col.data() + col.size());
-    for (size_t k = first; k < col.size(); ++k) {
-      double s = 0;
-      for (uint32_t q = stage_row[i]; q < stage_row[i + 1]; ++q) {
-        if (staged[q].other == col[k]) s = staged[q].ds;
+      // keep each row in slot order: the force sums then follow the memory order
+      insertion_sort(P.col.data() + first, P.col.data() + P.col.size());
+      for (size_t k = first; k < P.col.size(); ++k) {
+        double sp = 0;
+        for (uint32_t q = stage_row[i]; q < stage_row[i + 1]; ++q) {
+          if (staged[q].other == P.col[k]) sp = staged[q].ds;
+        }
+        P.ds.push_back(sp);
       }
-      ds.push_back(s);
-    }
-    row[i + 1] = static_cast<uint32_t>(col.size());
+      row[i + 1] = static_cast<uint32_t>(P.col.size() - first);
 
-    const uint32_t wfirst = static_cast<uint32_t>(wcol.size());
-    for (int yy = y0; yy <= y1; ++yy) {
-      for (int xx = x0; xx <= x1; ++xx) {
-        const size_t c = static_cast<size_t>(yy) * nx + xx;
-        for (uint32_t q = wcell_start[c]; q < wcell_start[c + 1]; ++q) {
-          const uint32_t k = wcell_items[q];
-          const double dx = w.x[k] - xi, dy = w.y[k] - yi;
-          const double cut = ri + 0.5 * w.d[k] + skin;
-          if (dx * dx + dy * dy < cut * cut) wcol.push_back(k);
+      const size_t wfirst = P.wcol.size();
+      for (int yy = y0; yy <= y1; ++yy) {
+        for (int xx = x0; xx <= x1; ++xx) {
+          const size_t c = static_cast<size_t>(yy) * nx + xx;
+          for (uint32_t q = wcell_start[c]; q < wcell_start[c + 1]; ++q) {
+            const uint32_t k = wcell_items[q];
+            const double dx = w.x[k] - xi, dy = w.y[k] - yi;
+            const double cut = ri + 0.5 * w.d[k] + skin;
+            if (dx * dx + dy * dy < cut * cut) P.wcol.push_back(k);
+          }
         }
       }
-    }
-    insertion_sort(wcol.data() + wfirst, wcol.data() + wcol.size());
-    for (size_t k = wfirst; k < wcol.size(); ++k) {
-      double s = 0;
-      for (uint32_t q = wstage_row[i]; q < wstage_row[i + 1]; ++q) {
-        if (wstaged[q].other == w.id[wcol[k]]) s = wstaged[q].ds;
+      insertion_sort(P.wcol.data() + wfirst, P.wcol.data() + P.wcol.size());
+      for (size_t k = wfirst; k < P.wcol.size(); ++k) {
+        double sp = 0;
+        for (uint32_t q = wstage_row[i]; q < wstage_row[i + 1]; ++q) {
+          if (wstaged[q].other == w.id[P.wcol[k]]) sp = wstaged[q].ds;
+        }
+        P.wds.push_back(sp);
       }
-      wds.push_back(s);
+      wrow[i + 1] = static_cast<uint32_t>(P.wcol.size() - wfirst);
     }
-    wrow[i + 1] = static_cast<uint32_t>(wcol.size());
+  };
+  if (T == 1) {
+    // one part: the list's own arrays
+    RowPart P{std::move(col), std::move(ds), std::move(wcol), std::move(wds)};
+    scan(0, n, P);
+    col = std::move(P.col);
+    ds = std::move(P.ds);
+    wcol = std::move(P.wcol);
+    wds = std::move(P.wds);
+  } else {
+    s_parts.resize(static_cast<size_t>(T));
+    pool->run([&](int t) {
+      const size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
+      const size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
+      scan(b, e, s_parts[static_cast<size_t>(t)]);
+    });
+    col.clear();
+    ds.clear();
+    wcol.clear();
+    wds.clear();
+    for (const RowPart& P : s_parts) {
+      col.insert(col.end(), P.col.begin(), P.col.end());
+      ds.insert(ds.end(), P.ds.begin(), P.ds.end());
+      wcol.insert(wcol.end(), P.wcol.begin(), P.wcol.end());
+      wds.insert(wds.end(), P.wds.begin(), P.wds.end());
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    row[i + 1] += row[i];
+    wrow[i + 1] += wrow[i];
   }
   fx.assign(col.size(), 0.0);
   fy.assign(col.size(), 0.0);

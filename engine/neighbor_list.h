@@ -22,6 +22,8 @@
 
 namespace hopper {
 
+class ThreadPool;
+
 struct CellGrid {
   double x_min = 0, y_min = 0, cell = 1;  // cm
   int nx = 1, ny = 1;
@@ -74,6 +76,13 @@ struct NeighborList {
   std::vector<std::pair<uint32_t, Staged>> s_tmp;
   std::vector<Staged> s_staged, s_wstaged;
   std::vector<int> s_cx, s_cy;
+  struct RowPart {
+    std::vector<uint32_t> col;
+    std::vector<double> ds;
+    std::vector<uint32_t> wcol;
+    std::vector<double> wds;
+  };
+  std::vector<RowPart> s_parts;   // the rows found by each thread
 
   // Stores the springs of the current contacts by grain id and wall id.
   void save_history(const Grains& g, const WallGrains& w);
@@ -83,7 +92,9 @@ struct NeighborList {
   void bin(const Grains& g);
   // Builds both lists for the grains in their current slots, restoring the
   // saved springs; records x_ref, y_ref.
-  void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id);
+  // With a pool, the rows are found on its threads (the same list).
+  void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id,
+             ThreadPool* pool = nullptr);
   // owner, m_eff, wowner and wm from the rows and the grains in their
   // slots (build and remove_slots call it; a list read from a checkpoint
   // needs it)

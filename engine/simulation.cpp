@@ -1,6 +1,7 @@
 #include "engine/simulation.h"
 
 #include "engine/contact_batch.h"
+#include "engine/integrate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -380,7 +381,8 @@ void Simulation::rebuild() {
     nl_.bin(g_);
     permute(nl_.order);
   }
-  nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1));
+  nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1),
+            pool_.get());
   wall_disp_ = 0;
   need_rebuild_ = false;
   history_saved_ = false;
@@ -476,29 +478,13 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
 }
 
 double Simulation::kick_drift(size_t b, size_t e) {
-  const double dt = p_.run.dt_s;
-  const double half = 0.5 * dt;
-  const bool rot = p_.contact.rotation;
-  double* __restrict x = g_.x.data();
-  double* __restrict y = g_.y.data();
-  double* __restrict vx = g_.vx.data();
-  double* __restrict vy = g_.vy.data();
-  const double* __restrict ax = g_.ax.data();
-  const double* __restrict ay = g_.ay.data();
-  const double* __restrict xr = g_.x_ref.data();
-  const double* __restrict yr = g_.y_ref.data();
-  double mx = 0;
-  for (size_t i = b; i < e; ++i) {
-    vx[i] += half * ax[i];
-    vy[i] += half * ay[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
-    const double d2 = dx * dx + dy * dy;
-    mx = d2 > mx ? d2 : mx;
-  }
-  if (rot)
+  const double mx = kick_drift_range(b, e, p_.run.dt_s, g_.x.data(), g_.y.data(), g_.vx.data(),
+                                     g_.vy.data(), g_.ax.data(), g_.ay.data(), g_.x_ref.data(),
+                                     g_.y_ref.data());
+  if (p_.contact.rotation) {
+    const double half = 0.5 * p_.run.dt_s;
     for (size_t i = b; i < e; ++i) g_.omega[i] += half * g_.alpha[i];
+  }
   return mx;
 }
 

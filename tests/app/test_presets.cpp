@@ -318,7 +318,9 @@ TEST(BuiltinPresets, EachHasATitleADescriptionAndRuns) {
     EXPECT_GT(p.info.title.size(), 10u);
     EXPECT_GT(p.info.description.size(), 100u);
     // not the parent's text: a preset that bases on another says what it is
-    if (name != "fig1") EXPECT_NE(p.info.title, load_preset("fig1").info.title);
+    if (name != "fig1") {
+      EXPECT_NE(p.info.title, load_preset("fig1").info.title);
+    }
     Simulation sim(p);
     sim.run(20);
     EXPECT_EQ(sim.in_hopper() + sim.removed(), sim.total());

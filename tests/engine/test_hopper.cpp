@@ -40,7 +40,9 @@ TEST(Hopper, DefaultHopperDischargesAndAccountsForEveryGrain) {
   for (int k = 0; k < 40000; ++k) {
     sim.step();
     ASSERT_EQ(sim.in_hopper() + sim.removed(), sim.total()) << "step " << sim.steps();
-    if (k % 10 == 0) ASSERT_EQ(escaped(sim), 0) << "step " << sim.steps();
+    if (k % 10 == 0) {
+      ASSERT_EQ(escaped(sim), 0) << "step " << sim.steps();
+    }
   }
   EXPECT_GT(sim.removed(), 50) << "grains must leave through the outlet";
   EXPECT_EQ(sim.passed(), sim.removed());
@@ -55,7 +57,9 @@ TEST(Hopper, RecirculationKeepsAllGrainsInTheHopper) {
   for (int k = 0; k < 40000; ++k) {
     sim.step();
     ASSERT_EQ(sim.in_hopper(), sim.total()) << "step " << sim.steps();
-    if (k % 10 == 0) ASSERT_EQ(escaped(sim), 0) << "step " << sim.steps();
+    if (k % 10 == 0) {
+      ASSERT_EQ(escaped(sim), 0) << "step " << sim.steps();
+    }
   }
   EXPECT_GT(sim.passed(), 20);
   EXPECT_EQ(sim.reinserted(), sim.passed());

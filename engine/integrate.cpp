@@ -1,0 +1,39 @@
+#include "engine/integrate.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "engine/target_clones.h"
+
+namespace hopper {
+
+HOPPER_CLONES
+double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, double* __restrict y,
+                        double* __restrict vx, double* __restrict vy,
+                        const double* __restrict ax, const double* __restrict ay,
+                        const double* __restrict xr, const double* __restrict yr) {
+  const double half = 0.5 * dt;
+  // the largest d² as the largest bit pattern: squares are +0 or positive,
+  // whose IEEE patterns order as integers do, and an integer maximum
+  // vectorises where a floating point one (NaN rules) does not; NaN's
+  // pattern is above every number, so NaN is masked out first
+  int64_t mx = 0;
+  for (size_t i = b; i < e; ++i) {
+    vx[i] += half * ax[i];
+    vy[i] += half * ay[i];
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
+    const double d2 = dx * dx + dy * dy;
+    int64_t bits;
+    std::memcpy(&bits, &d2, sizeof bits);
+    bits = d2 == d2 ? bits : 0;
+    mx = bits > mx ? bits : mx;
+  }
+  double out;
+  std::memcpy(&out, &mx, sizeof out);
+  return out;
+}
+
+}  // namespace hopper

@@ -1,0 +1,17 @@
+// The grain-wise loops of the velocity Verlet step, as plain loops over
+// arrays that the compiler vectorises (an AVX2 clone beside the baseline;
+// the same bits either way).
+#pragma once
+
+#include <cstddef>
+
+namespace hopper {
+
+// Half kick and drift of grains [b, e): v += ½Δt a, x += Δt v. Returns the
+// largest squared displacement from (xr, yr), cm² (NaN displacements are
+// not counted).
+double kick_drift_range(size_t b, size_t e, double dt, double* x, double* y, double* vx,
+                        double* vy, const double* ax, const double* ay, const double* xr,
+                        const double* yr);
+
+}  // namespace hopper
