@@ -11,7 +11,8 @@ namespace {
 // branch turned into a select; the coefficients' switches (μ > 0, k_s > 0,
 // the clamp) are the same for every pair and decided outside the loop.
 template <bool kSpin, bool kFriction, bool kSpring, bool kClamp>
-[[gnu::always_inline]] inline void batch(const ContactBatch& b, size_t n, const ContactCoeffs& c,
+[[gnu::always_inline]] inline void batch(const ContactBatch& b, const double* __restrict bR,
+                                         const double* __restrict bm, size_t n, const ContactCoeffs& c,
                   double* __restrict ds, double* __restrict fx, double* __restrict fy,
                   double* __restrict ft) {
   const double Y = c.Y, gamma = c.gamma, gamma_s = c.gamma_s, k_s = c.k_s, mu = c.mu, dt = c.dt;
@@ -20,8 +21,6 @@ template <bool kSpin, bool kFriction, bool kSpring, bool kClamp>
   const double* __restrict bdy = b.dy;
   const double* __restrict bdvx = b.dvx;
   const double* __restrict bdvy = b.dvy;
-  const double* __restrict bR = b.R;
-  const double* __restrict bm = b.m;
   const double* __restrict bspin = b.spin;
   for (size_t q = 0; q < n; ++q) {
     const double dx = bdx[q], dy = bdy[q], dvx = bdvx[q], dvy = bdvy[q], R = bR[q];
@@ -58,28 +57,28 @@ template <bool kSpin, bool kFriction, bool kSpring, bool kClamp>
 }
 
 template <bool kSpin, bool kFriction, bool kSpring>
-[[gnu::always_inline]] inline void batch_clamp(const ContactBatch& b, size_t n, const ContactCoeffs& c, double* ds,
+[[gnu::always_inline]] inline void batch_clamp(const ContactBatch& b, const double* R, const double* m, size_t n, const ContactCoeffs& c, double* ds,
                         double* fx, double* fy, double* ft) {
-  if (c.clamp) batch<kSpin, kFriction, kSpring, true>(b, n, c, ds, fx, fy, ft);
-  else batch<kSpin, kFriction, kSpring, false>(b, n, c, ds, fx, fy, ft);
+  if (c.clamp) batch<kSpin, kFriction, kSpring, true>(b, R, m, n, c, ds, fx, fy, ft);
+  else batch<kSpin, kFriction, kSpring, false>(b, R, m, n, c, ds, fx, fy, ft);
 }
 
 template <bool kSpin>
-[[gnu::always_inline]] inline void batch_law(const ContactBatch& b, size_t n, const ContactCoeffs& c, double* ds,
+[[gnu::always_inline]] inline void batch_law(const ContactBatch& b, const double* R, const double* m, size_t n, const ContactCoeffs& c, double* ds,
                       double* fx, double* fy, double* ft) {
-  if (!(c.mu > 0.0)) batch_clamp<kSpin, false, false>(b, n, c, ds, fx, fy, ft);
-  else if (c.k_s > 0.0) batch_clamp<kSpin, true, true>(b, n, c, ds, fx, fy, ft);
-  else batch_clamp<kSpin, true, false>(b, n, c, ds, fx, fy, ft);
+  if (!(c.mu > 0.0)) batch_clamp<kSpin, false, false>(b, R, m, n, c, ds, fx, fy, ft);
+  else if (c.k_s > 0.0) batch_clamp<kSpin, true, true>(b, R, m, n, c, ds, fx, fy, ft);
+  else batch_clamp<kSpin, true, false>(b, R, m, n, c, ds, fx, fy, ft);
 }
 
 }  // namespace
 
 HOPPER_CLONES
-void contact_forces_batch(const ContactBatch& b, size_t n, bool with_spin,
-                          const ContactCoeffs& c, double* ds, double* fx, double* fy,
-                          double* ft) {
-  if (with_spin) batch_law<true>(b, n, c, ds, fx, fy, ft);
-  else batch_law<false>(b, n, c, ds, fx, fy, ft);
+void contact_forces_batch(const ContactBatch& b, const double* R, const double* m, size_t n,
+                          bool with_spin, const ContactCoeffs& c, double* ds, double* fx,
+                          double* fy, double* ft) {
+  if (with_spin) batch_law<true>(b, R, m, n, c, ds, fx, fy, ft);
+  else batch_law<false>(b, R, m, n, c, ds, fx, fy, ft);
 }
 
 }  // namespace hopper

@@ -310,13 +310,15 @@ void NeighborList::index_entries(const Grains& g) {
   const size_t n = row.empty() ? 0 : row.size() - 1;
   owner.resize(col.size());
   m_eff.resize(col.size());
+  R.resize(col.size());
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
   for (size_t i = 0; i < n; ++i) {
-    const double im = g.inv_m[i];
+    const double im = g.inv_m[i], ri = 0.5 * g.d[i];
     for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
       owner[k] = static_cast<uint32_t>(i);
       m_eff[k] = 1.0 / (im + g.inv_m[col[k]]);
+      R[k] = ri + 0.5 * g.d[col[k]];
     }
     for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
       wowner[k] = static_cast<uint32_t>(i);

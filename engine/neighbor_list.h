@@ -42,6 +42,7 @@ struct NeighborList {
   std::vector<uint32_t> col;     // partner slot (> row owner)
   std::vector<uint32_t> owner;   // the row's grain of each entry (the force phase runs over entries)
   std::vector<double> m_eff;     // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
+  std::vector<double> R;         // cm, d_i/2 + d_j/2 of each entry
   std::vector<double> ds;        // cm, tangential spring
   std::vector<double> fx, fy;    // g cm/s², force on the row grain (the partner gets minus)
   std::vector<double> tq;        // g cm/s² (times cm below): F_t of the pair, for torques
@@ -95,7 +96,7 @@ struct NeighborList {
   // With a pool, the rows are found on its threads (the same list).
   void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id,
              ThreadPool* pool = nullptr);
-  // owner, m_eff, wowner and wm from the rows and the grains in their
+  // owner, m_eff, R, wowner and wm from the rows and the grains in their
   // slots (build and remove_slots call it; a list read from a checkpoint
   // needs it)
   void index_entries(const Grains& g);

@@ -412,6 +412,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   const double* __restrict om = g_.omega.data();
   const uint32_t* __restrict owner = L.owner.data();
   const double* __restrict pm = L.m_eff.data();
+  const double* __restrict pR = L.R.data();
   const double* __restrict wm = L.wm.data();
   const uint32_t* __restrict col = L.col.data();
   const uint32_t* __restrict wowner = L.wowner.data();
@@ -425,7 +426,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ay = g_.ay.data();
   double* __restrict alpha = g_.alpha.data();
   ContactBatch b;
-  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
+  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch], bR[kContactBatch];
 
   // the grain pairs of rows [begin, end): gathered a batch at a time, the
   // law evaluated over the batch (contact_batch.h), forces written per entry
@@ -434,17 +435,14 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     const size_t n = std::min(kContactBatch, k_end - k0);
     for (size_t q = 0; q < n; ++q) {
       const uint32_t i = owner[k0 + q], j = col[k0 + q];
-      const double ri = 0.5 * d[i], rj = 0.5 * d[j];
       b.dx[q] = x[j] - x[i];
       b.dy[q] = y[j] - y[i];
       b.dvx[q] = vx[i] - vx[j];
       b.dvy[q] = vy[i] - vy[j];
-      b.R[q] = ri + rj;
-      b.m[q] = pm[k0 + q];
-      if (kRotation) b.spin[q] = om[i] * ri + om[j] * rj;
+      if (kRotation) b.spin[q] = om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]);
     }
-    contact_forces_batch(b, n, kRotation, c, L.ds.data() + k0, L.fx.data() + k0,
-                         L.fy.data() + k0, kRotation ? L.tq.data() + k0 : ft);
+    contact_forces_batch(b, pR + k0, pm + k0, n, kRotation, c, L.ds.data() + k0,
+                         L.fx.data() + k0, L.fy.data() + k0, kRotation ? L.tq.data() + k0 : ft);
   }
 
   // wall contacts: the wall grain has infinite mass, m_eff = m_i; their
@@ -461,11 +459,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       b.dy[q] = wy[w] - y[i];
       b.dvx[q] = vx[i] - wvx[w];
       b.dvy[q] = vy[i] - wvy[w];
-      b.R[q] = ri + 0.5 * wd[w];
-      b.m[q] = wm[k0 + q];
+      bR[q] = ri + 0.5 * wd[w];
       if (kRotation) b.spin[q] = om[i] * ri;
     }
-    contact_forces_batch(b, n, kRotation, c, L.wds.data() + k0, fx, fy, ft);
+    contact_forces_batch(b, bR, wm + k0, n, kRotation, c, L.wds.data() + k0, fx, fy, ft);
     for (size_t q = 0; q < n; ++q) {
       const uint32_t i = wowner[k0 + q];
       ax[i] += fx[q];

@@ -240,28 +240,28 @@ TEST(Contact, BatchKernelIsTheScalarLawBitForBit) {
     for (bool spin : {false, true}) {
       for (size_t n : {size_t{1}, size_t{3}, size_t{17}, kContactBatch}) {
         ContactBatch b;
+        double R[kContactBatch], m[kContactBatch];
         double ds[kContactBatch], ds_ref[kContactBatch];
         for (size_t q = 0; q < n; ++q) {
-          const double R = rng.uniform(0.07, 0.13);
-          const double r = q % 7 == 0 ? 0.0 : R * rng.uniform(0.9, 1.2);   // some on top of each other
+          R[q] = rng.uniform(0.07, 0.13);
+          const double r = q % 7 == 0 ? 0.0 : R[q] * rng.uniform(0.9, 1.2);   // some on top of each other
           const double a = rng.uniform(0.0, 6.283185307179586);
           b.dx[q] = r * std::cos(a);
           b.dy[q] = r * std::sin(a);
           b.dvx[q] = rng.uniform(-50.0, 50.0);
           b.dvy[q] = rng.uniform(-50.0, 50.0);
-          b.R[q] = R;
-          b.m[q] = rng.uniform(2e-4, 1e-3);
+          m[q] = rng.uniform(2e-4, 1e-3);
           b.spin[q] = rng.uniform(-20.0, 20.0);
           // springs from sticking (small) to far beyond the cone (large)
           ds[q] = ds_ref[q] = rng.uniform(-1.0, 1.0) * (q % 2 ? 1e-5 : 20.0);
         }
         double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
-        contact_forces_batch(b, n, spin, c, ds, fx, fy, ft);
+        contact_forces_batch(b, R, m, n, spin, c, ds, fx, fy, ft);
         int touching = 0, slipping = 0;
         for (size_t q = 0; q < n; ++q) {
           double rfx, rfy, rft;
           const double s0 = ds_ref[q];
-          const double xi = contact_force(b.dx[q], b.dy[q], b.dvx[q], b.dvy[q], b.R[q], b.m[q],
+          const double xi = contact_force(b.dx[q], b.dy[q], b.dvx[q], b.dvy[q], R[q], m[q],
                                           spin ? b.spin[q] : 0.0, c, ds_ref[q], rfx, rfy, rft);
           touching += xi > 0;
           // a spring beyond the cone slips back by far more than v_t Δt
