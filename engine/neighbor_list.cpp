@@ -148,9 +148,15 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       for (int yy = y0; yy <= y1; ++yy) {
         for (int xx = x0; xx <= x1; ++xx) {
           const size_t c = static_cast<size_t>(yy) * nx + xx;
-          for (uint32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+          // a cell's grains are in increasing slot order (the binning is a
+          // stable counting sort), and slots follow the cells (re-sorted
+          // every few builds): skip the grains at or below i at once
+          uint32_t q = cell_start[c];
+          const uint32_t q_end = cell_start[c + 1];
+          if (q == q_end || cell_items[q_end - 1] <= i) continue;
+          while (cell_items[q] <= i) ++q;
+          for (; q < q_end; ++q) {
             const uint32_t j = cell_items[q];
-            if (j <= i) continue;
             const double dx = g.x[j] - xi, dy = g.y[j] - yi;
             const double cut = ri + 0.5 * g.d[j] + skin;
             if (dx * dx + dy * dy < cut * cut) P.col.push_back(j);
