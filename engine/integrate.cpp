@@ -12,13 +12,14 @@ HOPPER_CLONES
 double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, double* __restrict y,
                         double* __restrict vx, double* __restrict vy,
                         const double* __restrict ax, const double* __restrict ay,
-                        const double* __restrict xr, const double* __restrict yr) {
+                        const double* __restrict xr, const double* __restrict yr,
+                        double y_below, int64_t* below) {
   const double half = 0.5 * dt;
   // the largest d² as the largest bit pattern: squares are +0 or positive,
   // whose IEEE patterns order as integers do, and an integer maximum
   // vectorises where a floating point one (NaN rules) does not; NaN's
   // pattern is above every number, so NaN is masked out first
-  int64_t mx = 0;
+  int64_t mx = 0, count = 0;
   for (size_t i = b; i < e; ++i) {
     vx[i] += half * ax[i];
     vy[i] += half * ay[i];
@@ -30,7 +31,9 @@ double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, dou
     std::memcpy(&bits, &d2, sizeof bits);
     bits = d2 == d2 ? bits : 0;
     mx = bits > mx ? bits : mx;
+    count += y[i] < y_below ? 1 : 0;
   }
+  *below += count;
   double out;
   std::memcpy(&out, &mx, sizeof out);
   return out;

@@ -178,6 +178,7 @@ void Simulation::init_common() {
   nl_.set_grid(x_lo, x_hi, y_lo, y_hi, cell);
   pool_ = std::make_unique<ThreadPool>(static_cast<int>(p_.run.threads));
   block_max_.assign(static_cast<size_t>(pool_->size()), 0.0);
+  block_below_.assign(static_cast<size_t>(pool_->size()), 0);
   need_rebuild_ = true;
   rebuild();
   // accelerations of the initial state, so that the first half kick has them
@@ -474,10 +475,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
 }
 
-double Simulation::kick_drift(size_t b, size_t e) {
+double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
   const double mx = kick_drift_range(b, e, p_.run.dt_s, g_.x.data(), g_.y.data(), g_.vx.data(),
                                      g_.vy.data(), g_.ax.data(), g_.ay.data(), g_.x_ref.data(),
-                                     g_.y_ref.data());
+                                     g_.y_ref.data(), y_remove_, below);
   if (p_.contact.rotation) {
     const double half = 0.5 * p_.run.dt_s;
     for (size_t i = b; i < e; ++i) g_.omega[i] += half * g_.alpha[i];
@@ -539,17 +540,20 @@ void Simulation::step() {
   // half kick and drift; the largest move since the list was built
   const int T = pool_->size();
   std::fill(block_max_.begin(), block_max_.end(), 0.0);
+  std::fill(block_below_.begin(), block_below_.end(), 0);
   if (T == 1 || n < kMinParallel) {
-    block_max_[0] = kick_drift(0, n);
+    block_max_[0] = kick_drift(0, n, &block_below_[0]);
   } else {
     pool_->run([&](int t) {
       size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
       size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
-      block_max_[static_cast<size_t>(t)] = kick_drift(b, e);
+      block_max_[static_cast<size_t>(t)] = kick_drift(b, e, &block_below_[static_cast<size_t>(t)]);
     });
   }
   double max_disp = 0;
   for (double m : block_max_) max_disp = std::max(max_disp, m);
+  below_outlet_ = 0;   // grains below the removal line: handle_outflow() looks only then
+  for (int64_t c : block_below_) below_outlet_ += c;
   max_disp = std::sqrt(max_disp);
   if (need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_) rebuild();
 
@@ -632,7 +636,7 @@ bool Simulation::reinsert(size_t i) {
 }
 
 void Simulation::handle_outflow() {
-  if (!outflow_enabled_) return;
+  if (!outflow_enabled_ || below_outlet_ == 0) return;
   leaving_.clear();
   for (uint32_t i = 0; i < g_.size(); ++i)
     if (g_.y[i] < y_remove_) leaving_.push_back(i);

@@ -125,7 +125,7 @@ class Simulation {
   void advance_walls();
   void invalidate();
   void rebuild();
-  double kick_drift(size_t begin, size_t end);
+  double kick_drift(size_t begin, size_t end, int64_t* below);
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
@@ -158,6 +158,8 @@ class Simulation {
   int64_t rebuilds_since_sort_ = 0;
   uint64_t reinsert_counter_ = 0;
   std::vector<double> block_max_;   // per-thread scratch
+  std::vector<int64_t> block_below_;
+  int64_t below_outlet_ = 0;        // grains below y_remove_ after this step's drift
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;
   std::vector<Observer> observers_;
