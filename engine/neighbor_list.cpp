@@ -135,6 +135,21 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   row.assign(n + 1, 0);
   wrow.assign(n + 1, 0);
   const int T = pool && n >= 256 ? pool->size() : 1;
+  // a row found: kept in slot order (the force sums then follow the memory
+  // order), each entry's spring restored from the staged ones of its grain,
+  // matched by the partner's stable id (key)
+  auto sort_and_restore = [](std::vector<uint32_t>& cols, std::vector<double>& dss,
+                             size_t first, uint32_t s0, uint32_t s1,
+                             const std::vector<Staged>& staged_of, auto key) {
+    insertion_sort(cols.data() + first, cols.data() + cols.size());
+    for (size_t k = first; k < cols.size(); ++k) {
+      double sp = 0;
+      const uint32_t id = key(cols[k]);
+      for (uint32_t q = s0; q < s1; ++q)
+        if (staged_of[q].other == id) sp = staged_of[q].ds;
+      dss.push_back(sp);
+    }
+  };
   auto scan = [&](size_t b, size_t e, RowPart& P) {
     P.col.clear();
     P.ds.clear();
@@ -163,15 +178,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
           }
         }
       }
-      // keep each row in slot order: the force sums then follow the memory order
-      insertion_sort(P.col.data() + first, P.col.data() + P.col.size());
-      for (size_t k = first; k < P.col.size(); ++k) {
-        double sp = 0;
-        for (uint32_t q = stage_row[i]; q < stage_row[i + 1]; ++q) {
-          if (staged[q].other == P.col[k]) sp = staged[q].ds;
-        }
-        P.ds.push_back(sp);
-      }
+      sort_and_restore(P.col, P.ds, first, stage_row[i], stage_row[i + 1], staged,
+                       [](uint32_t j) { return j; });
       row[i + 1] = static_cast<uint32_t>(P.col.size() - first);
 
       const size_t wfirst = P.wcol.size();
@@ -186,14 +194,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
           }
         }
       }
-      insertion_sort(P.wcol.data() + wfirst, P.wcol.data() + P.wcol.size());
-      for (size_t k = wfirst; k < P.wcol.size(); ++k) {
-        double sp = 0;
-        for (uint32_t q = wstage_row[i]; q < wstage_row[i + 1]; ++q) {
-          if (wstaged[q].other == w.id[P.wcol[k]]) sp = wstaged[q].ds;
-        }
-        P.wds.push_back(sp);
-      }
+      sort_and_restore(P.wcol, P.wds, wfirst, wstage_row[i], wstage_row[i + 1], wstaged,
+                       [&](uint32_t k) { return w.id[k]; });
       wrow[i + 1] = static_cast<uint32_t>(P.wcol.size() - wfirst);
     }
   };
