@@ -21,9 +21,10 @@ constexpr double kPi = 3.14159265358979323846;
 // a re-sort of the grains by cell every this many list builds keeps
 // neighbours close in memory
 constexpr int64_t kSortEvery = 8;
-// below this many grains a phase is not worth sharing between threads (the
-// arithmetic is the same either way)
-constexpr size_t kMinParallel = 64;
+// the drift is about a nanosecond a grain: below this many grains waking the
+// pool for it costs more than it saves (its results, a maximum and a count,
+// are exact whatever the split)
+constexpr size_t kMinParallelDrift = 16384;
 
 ContactCoeffs coeffs_of(const Params& p) {
   ContactCoeffs c;
@@ -541,7 +542,7 @@ void Simulation::step() {
   const int T = pool_->size();
   std::fill(block_max_.begin(), block_max_.end(), 0.0);
   std::fill(block_below_.begin(), block_below_.end(), 0);
-  if (T == 1 || n < kMinParallel) {
+  if (T == 1 || n < kMinParallelDrift) {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
   } else {
     pool_->run([&](int t) {
