@@ -1,5 +1,6 @@
 // Engine speed: particle-steps per second of a settled, discharging hopper
-// (the fig1 preset) at 1500 and 50,000 grains, on one and two threads.
+// (the fig1 preset) at 1500 and 50,000 grains, on one and two threads, every
+// run from the same settled state (app/bench.h).
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -23,5 +24,9 @@ void BM_HopperStep(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Args({50000, 1})->Args({50000, 2})
-    ->Unit(benchmark::kMicrosecond)->UseRealTime()->MinTime(2.0);
+// the windows of `hopper bench` and of the LAMMPS peer (tests/bench/lammps):
+// 30,000 steps of the 1500-grain hopper, 10,000 of the 50,000-grain one
+BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Iterations(30000)
+    ->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(10000)
+    ->Unit(benchmark::kMicrosecond)->UseRealTime();
