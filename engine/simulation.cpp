@@ -561,8 +561,20 @@ void Simulation::step() {
   // forces from the half-step velocities, then each grain's pair forces
   // gathered in a fixed order and the second half kick
   const size_t nn = g_.size();
-  pool_->parallel_for(nn, [&](size_t b, size_t e) { compute_forces(b, e); });
-  pool_->parallel_for(nn, [&](size_t b, size_t e) { gather_and_kick(b, e, half); });
+  if (T == 1 || nn < 2 * static_cast<size_t>(T)) {
+    compute_forces(0, nn);
+    gather_and_kick(0, nn, half);
+  } else {
+    // one wake of the team for both phases, a barrier between them (every
+    // pair force is written before any grain gathers them)
+    pool_->run([&](int t) {
+      const size_t b = nn * static_cast<size_t>(t) / static_cast<size_t>(T);
+      const size_t e = nn * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
+      compute_forces(b, e);
+      pool_->barrier();
+      gather_and_kick(b, e, half);
+    });
+  }
 
   handle_outflow();
   ++steps_;

@@ -58,6 +58,25 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
   }
 }
 
+void ThreadPool::barrier() {
+  if (size_ == 1) return;
+  const uint32_t g = barrier_generation_.load(std::memory_order_acquire);
+  if (barrier_count_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
+    // the last to arrive opens it for the others
+    barrier_count_.store(0, std::memory_order_relaxed);
+    barrier_generation_.fetch_add(1, std::memory_order_acq_rel);
+    barrier_generation_.notify_all();
+    return;
+  }
+  for (int spin = 0; barrier_generation_.load(std::memory_order_acquire) == g; ++spin) {
+    if (spin < kYieldRounds) {
+      backoff(spin);
+    } else {
+      barrier_generation_.wait(g, std::memory_order_acquire);
+    }
+  }
+}
+
 void ThreadPool::worker(int t) {
   // the generation at construction, not at thread start: a run() may begin
   // before this thread is first scheduled

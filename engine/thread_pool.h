@@ -29,6 +29,10 @@ class ThreadPool {
   // returns when all have finished.
   void run(const std::function<void(int)>& fn);
 
+  // Inside run(): waits until every thread of the team has reached it. Each
+  // thread must call it the same number of times in one run.
+  void barrier();
+
   // Splits [0, n) into size() contiguous ranges and runs fn(begin, end) on each.
   template <class F>
   void parallel_for(size_t n, F&& fn) {
@@ -52,6 +56,8 @@ class ThreadPool {
   std::atomic<uint32_t> generation_{0};
   std::atomic<int> pending_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<int> barrier_count_{0};
+  std::atomic<uint32_t> barrier_generation_{0};
 };
 
 }  // namespace hopper
