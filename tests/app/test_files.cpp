@@ -15,24 +15,14 @@
 
 #include "app/command.h"
 #include "app/files.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::slurp;
+using hopper::test::quote;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 struct Exec {
   int rc = -1;

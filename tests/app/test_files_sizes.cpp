@@ -16,17 +16,13 @@
 
 #include "engine/memory_estimate.h"
 #include "engine/params.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::quote;
 
 namespace {
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 struct Exec {
   int rc = -1;

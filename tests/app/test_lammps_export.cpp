@@ -22,9 +22,11 @@
 #include "app/lammps_export.h"
 #include "app/preset_io.h"
 #include "engine/simulation.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::slurp;
 
 namespace {
 
@@ -43,13 +45,6 @@ class TempDir {
  private:
   fs::path path_;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct DataAtom {
   int64_t id;

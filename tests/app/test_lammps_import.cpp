@@ -16,9 +16,11 @@
 
 #include "app/lammps_import.h"
 #include "app/preset_io.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::slurp;
 
 namespace {
 
@@ -38,13 +40,6 @@ class TempDir {
  private:
   fs::path path_;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);

@@ -17,9 +17,12 @@
 #include "app/preset_io.h"
 #include "engine/param_table.h"
 #include "engine/simulation.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::slurp;
+using hopper::test::quote;
 
 namespace {
 
@@ -27,19 +30,6 @@ struct Exec {
   int rc = -1;
   std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 // runs the built hopper with `args`, capturing its output and exit code
 Exec hopper_exe(const std::vector<std::string>& args, const fs::path& dir) {

@@ -20,18 +20,13 @@
 #include "app/image_png.h"
 #include "app/run.h"
 #include "engine/colormap.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace hopper;
+using hopper::test::slurp;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> out;
