@@ -184,6 +184,7 @@ void Simulation::init_common() {
   rebuild();
   // accelerations of the initial state, so that the first half kick has them
   const size_t n = g_.size();
+  row_tq_.resize(n);
   pool_->parallel_for(n, [&](size_t b, size_t e) { compute_forces(b, e); });
   pool_->parallel_for(n, [&](size_t b, size_t e) { gather_and_kick(b, e, 0.0); });
 }
@@ -427,46 +428,74 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ax = g_.ax.data();
   double* __restrict ay = g_.ay.data();
   double* __restrict alpha = g_.alpha.data();
-  ContactBatch b;
-  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch], bR[kContactBatch];
+  double* __restrict pds = L.ds.data();
+  double* __restrict pfx = L.fx.data();
+  double* __restrict pfy = L.fy.data();
+  double* __restrict ptq = L.tq.data();
+  double* __restrict wds = L.wds.data();
+  double* __restrict rtq = row_tq_.data();
+  ContactBatch all, b;   // every listed pair of a chunk; the touching ones
+  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
+  alignas(64) double aR[kContactBatch], bR[kContactBatch], bm[kContactBatch], bds[kContactBatch];
+  alignas(64) uint32_t at[kContactBatch];
+  alignas(64) uint8_t touch[kContactBatch];
 
-  // the grain pairs of rows [begin, end): gathered a batch at a time, the
-  // law evaluated over the batch (contact_batch.h), forces written per entry
-  const size_t k_end = L.row[end];
-  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kContactBatch) {
-    const size_t n = std::min(kContactBatch, k_end - k0);
+  // Most listed pairs do not touch (the list holds every pair within the
+  // skin): a chunk of entries is gathered, tested as the law tests "apart"
+  // (the same operations, so a pair taken is one the law sees touching),
+  // the touching pairs are packed into a batch for the law
+  // (contact_batch.h), and each entry gets the law's result: a pair apart
+  // gets no force and its spring reset, as contact_force() gives it.
+  const auto pack = [&](size_t n) {
+    size_t m = 0;
     for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = owner[k0 + q], j = col[k0 + q];
-      b.dx[q] = x[j] - x[i];
-      b.dy[q] = y[j] - y[i];
-      b.dvx[q] = vx[i] - vx[j];
-      b.dvy[q] = vy[i] - vy[j];
-      if (kRotation) b.spin[q] = om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]);
+      at[m] = static_cast<uint32_t>(q);
+      m += touch[q];
     }
-    contact_forces_batch(b, pR + k0, pm + k0, n, kRotation, c, L.ds.data() + k0,
-                         L.fx.data() + k0, L.fy.data() + k0, kRotation ? L.tq.data() + k0 : ft);
-  }
+    for (size_t q = 0; q < m; ++q) {
+      const uint32_t a = at[q];
+      b.dx[q] = all.dx[a];
+      b.dy[q] = all.dy[a];
+      b.dvx[q] = all.dvx[a];
+      b.dvy[q] = all.dvy[a];
+      if (kRotation) b.spin[q] = all.spin[a];
+      bR[q] = aR[a];
+    }
+    return m;
+  };
 
-  // wall contacts: the wall grain has infinite mass, m_eff = m_i; their
-  // forces go straight to the grain (ax, ay and alpha hold them until the
-  // gather phase turns them into accelerations), summed in entry order
-  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = 0.0;
+  // wall contacts first: the wall grain has infinite mass, m_eff = m_i;
+  // their forces go straight to the grain, summed in entry order (ax, ay
+  // hold the grain's force, alpha its wall torque, rtq the F_t of its row,
+  // until the gather phase adds the column and turns them into
+  // accelerations)
+  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = rtq[i] = 0.0;
   const size_t w_end = L.wrow[end];
   for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kContactBatch) {
     const size_t n = std::min(kContactBatch, w_end - k0);
     for (size_t q = 0; q < n; ++q) {
       const uint32_t i = wowner[k0 + q], w = wcol[k0 + q];
       const double ri = 0.5 * d[i];
-      b.dx[q] = wx[w] - x[i];
-      b.dy[q] = wy[w] - y[i];
-      b.dvx[q] = vx[i] - wvx[w];
-      b.dvy[q] = vy[i] - wvy[w];
-      bR[q] = ri + 0.5 * wd[w];
-      if (kRotation) b.spin[q] = om[i] * ri;
+      const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = ri + 0.5 * wd[w];
+      all.dx[q] = dx;
+      all.dy[q] = dy;
+      all.dvx[q] = vx[i] - wvx[w];
+      all.dvy[q] = vy[i] - wvy[w];
+      if (kRotation) all.spin[q] = om[i] * ri;
+      aR[q] = R;
+      touch[q] = !(dx * dx + dy * dy >= R * R);
     }
-    contact_forces_batch(b, bR, wm + k0, n, kRotation, c, L.wds.data() + k0, fx, fy, ft);
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = wowner[k0 + q];
+    const size_t m = pack(n);
+    for (size_t q = 0; q < m; ++q) {
+      bm[q] = wm[k0 + at[q]];
+      bds[q] = wds[k0 + at[q]];
+    }
+    contact_forces_batch(b, bR, bm, m, kRotation, c, bds, fx, fy, ft);
+    for (size_t q = 0; q < n; ++q) wds[k0 + q] = 0.0;
+    for (size_t q = 0; q < m; ++q) {
+      const size_t e = k0 + at[q];
+      const uint32_t i = wowner[e];
+      wds[e] = bds[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
       if (kRotation) alpha[i] += ft[q];
@@ -474,6 +503,48 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   }
   if (kRotation)
     for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
+
+  // the grain pairs of rows [begin, end): forces written per entry (the
+  // partner's gather reads them) and added to the row grain's sums, after
+  // its wall forces, in entry order (the pairs apart add nothing: each sum
+  // begins at +0.0, which adding ±0.0 leaves as it is)
+  const size_t k_end = L.row[end];
+  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kContactBatch) {
+    const size_t n = std::min(kContactBatch, k_end - k0);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = owner[k0 + q], j = col[k0 + q];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k0 + q];
+      all.dx[q] = dx;
+      all.dy[q] = dy;
+      all.dvx[q] = vx[i] - vx[j];
+      all.dvy[q] = vy[i] - vy[j];
+      if (kRotation) all.spin[q] = om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]);
+      aR[q] = R;
+      touch[q] = !(dx * dx + dy * dy >= R * R);
+    }
+    const size_t m = pack(n);
+    for (size_t q = 0; q < m; ++q) {
+      bm[q] = pm[k0 + at[q]];
+      bds[q] = pds[k0 + at[q]];
+    }
+    contact_forces_batch(b, bR, bm, m, kRotation, c, bds, fx, fy, ft);
+    for (size_t q = 0; q < n; ++q) pds[k0 + q] = pfx[k0 + q] = pfy[k0 + q] = 0.0;
+    if (kRotation)
+      for (size_t q = 0; q < n; ++q) ptq[k0 + q] = 0.0;
+    for (size_t q = 0; q < m; ++q) {
+      const size_t e = k0 + at[q];
+      pds[e] = bds[q];
+      pfx[e] = fx[q];
+      pfy[e] = fy[q];
+      const uint32_t i = owner[e];
+      ax[i] += fx[q];
+      ay[i] += fy[q];
+      if (kRotation) {
+        ptq[e] = ft[q];
+        rtq[i] += ft[q];
+      }
+    }
+  }
 }
 
 double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
@@ -490,7 +561,6 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
 void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   const NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
-  const uint32_t* __restrict row = L.row.data();
   const uint32_t* __restrict trow = L.trow.data();
   const uint32_t* __restrict tk = L.tk.data();
   const double* __restrict pfx = L.fx.data();
@@ -502,12 +572,8 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   double* __restrict vy = g_.vy.data();
   const double* __restrict inv_m = g_.inv_m.data();
   for (size_t i = b; i < e; ++i) {
-    // the wall forces are already in ax, ay (and the wall torque in alpha)
+    // the wall forces and the row's pair forces are already in ax, ay
     double fx = ax[i], fy = ay[i];
-    for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
-      fx += pfx[k];
-      fy += pfy[k];
-    }
     for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
       const uint32_t k = tk[q];
       fx -= pfx[k];
@@ -519,9 +585,9 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
     vy[i] += half * ay[i];
   }
   if (rot) {
+    const double* __restrict rtq = row_tq_.data();
     for (size_t i = b; i < e; ++i) {
-      double tq = 0;
-      for (uint32_t k = row[i]; k < row[i + 1]; ++k) tq += ptq[k];
+      double tq = rtq[i];
       for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) tq += ptq[tk[q]];
       g_.alpha[i] = (0.5 * g_.d[i] * tq + g_.alpha[i]) * g_.inv_I[i];
       g_.omega[i] += half * g_.alpha[i];
@@ -561,6 +627,7 @@ void Simulation::step() {
   // forces from the half-step velocities, then each grain's pair forces
   // gathered in a fixed order and the second half kick
   const size_t nn = g_.size();
+  if (row_tq_.size() < nn) row_tq_.resize(nn);   // grows only with the grains
   if (T == 1 || nn < 2 * static_cast<size_t>(T)) {
     compute_forces(0, nn);
     gather_and_kick(0, nn, half);

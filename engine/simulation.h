@@ -140,6 +140,7 @@ class Simulation {
   WallShape shape_, target_;
   WallGrains w_;
   std::vector<double> wvx_, wvy_;   // cm/s, wall grain velocities
+  std::vector<double> row_tq_;      // g cm/s², per grain: F_t summed over its row (force to gather phase)
   Grains g_;
   NeighborList nl_;
   std::unique_ptr<ThreadPool> pool_;
