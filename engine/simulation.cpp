@@ -434,117 +434,128 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ptq = L.tq.data();
   double* __restrict wds = L.wds.data();
   double* __restrict rtq = row_tq_.data();
-  ContactBatch all, b;   // every listed pair of a chunk; the touching ones
-  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
-  alignas(64) double aR[kContactBatch], bR[kContactBatch], bm[kContactBatch], bds[kContactBatch];
-  alignas(64) uint32_t at[kContactBatch];
-  alignas(64) uint8_t touch[kContactBatch];
 
   // Most listed pairs do not touch (the list holds every pair within the
-  // skin): a chunk of entries is gathered, tested as the law tests "apart"
-  // (the same operations, so a pair taken is one the law sees touching),
-  // the touching pairs are packed into a batch for the law
-  // (contact_batch.h), and each entry gets the law's result: a pair apart
-  // gets no force and its spring reset, as contact_force() gives it.
-  const auto pack = [&](size_t n) {
-    size_t m = 0;
+  // skin, and these stiff grains touch briefly). So the entries are scanned
+  // in chunks for the touching pairs, tested as the law tests "apart" (the
+  // same operations: a pair taken is one the law sees touching); an entry
+  // apart gets the law's result for it at once (no force, spring reset),
+  // and the touching ones are collected, in entry order and with their
+  // springs, into batches of kContactBatch for the law (contact_batch.h).
+  constexpr size_t kChunk = 256;
+  ContactBatch b;
+  alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
+  alignas(64) double bR[kContactBatch], bm[kContactBatch];
+  alignas(64) uint8_t touch[kChunk];
+  uint32_t sel[kContactBatch + kChunk];            // touching entries waiting for a batch
+  alignas(64) double sds[kContactBatch + kChunk];  // and their springs
+  size_t waiting = 0;
+  // after a chunk's scan: its touching entries join the waiting ones, whose
+  // full batches go to `batch`, and the chunk's springs are reset
+  const auto collect = [&](size_t k0, size_t n, double* __restrict springs, auto&& batch) {
     for (size_t q = 0; q < n; ++q) {
-      at[m] = static_cast<uint32_t>(q);
-      m += touch[q];
+      sel[waiting] = static_cast<uint32_t>(k0 + q);
+      sds[waiting] = springs[k0 + q];
+      waiting += touch[q];
     }
-    for (size_t q = 0; q < m; ++q) {
-      const uint32_t a = at[q];
-      b.dx[q] = all.dx[a];
-      b.dy[q] = all.dy[a];
-      b.dvx[q] = all.dvx[a];
-      b.dvy[q] = all.dvy[a];
-      if (kRotation) b.spin[q] = all.spin[a];
-      bR[q] = aR[a];
+    for (size_t q = 0; q < n; ++q) springs[k0 + q] = 0.0;
+    size_t done = 0;
+    for (; waiting - done >= kContactBatch; done += kContactBatch) batch(done, kContactBatch);
+    for (size_t q = done; q < waiting; ++q) {
+      sel[q - done] = sel[q];
+      sds[q - done] = sds[q];
     }
-    return m;
+    waiting -= done;
   };
 
   // wall contacts first: the wall grain has infinite mass, m_eff = m_i;
   // their forces go straight to the grain, summed in entry order (ax, ay
   // hold the grain's force, alpha its wall torque, rtq the F_t of its row,
   // until the gather phase adds the column and turns them into
-  // accelerations)
+  // accelerations; the pairs apart add nothing: each sum begins at +0.0,
+  // which adding ±0.0 leaves as it is)
   for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = rtq[i] = 0.0;
-  const size_t w_end = L.wrow[end];
-  for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kContactBatch) {
-    const size_t n = std::min(kContactBatch, w_end - k0);
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = wowner[k0 + q], w = wcol[k0 + q];
+  const auto wall_batch = [&](size_t at, size_t m) {
+    const uint32_t* e = sel + at;
+    double* s = sds + at;
+    for (size_t q = 0; q < m; ++q) {
+      const uint32_t i = wowner[e[q]], w = wcol[e[q]];
       const double ri = 0.5 * d[i];
-      const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = ri + 0.5 * wd[w];
-      all.dx[q] = dx;
-      all.dy[q] = dy;
-      all.dvx[q] = vx[i] - wvx[w];
-      all.dvy[q] = vy[i] - wvy[w];
-      if (kRotation) all.spin[q] = om[i] * ri;
-      aR[q] = R;
-      touch[q] = !(dx * dx + dy * dy >= R * R);
+      b.dx[q] = wx[w] - x[i];
+      b.dy[q] = wy[w] - y[i];
+      b.dvx[q] = vx[i] - wvx[w];
+      b.dvy[q] = vy[i] - wvy[w];
+      if (kRotation) b.spin[q] = om[i] * ri;
+      bR[q] = ri + 0.5 * wd[w];
+      bm[q] = wm[e[q]];
     }
-    const size_t m = pack(n);
+    contact_forces_batch(b, bR, bm, m, kRotation, c, s, fx, fy, ft);
     for (size_t q = 0; q < m; ++q) {
-      bm[q] = wm[k0 + at[q]];
-      bds[q] = wds[k0 + at[q]];
-    }
-    contact_forces_batch(b, bR, bm, m, kRotation, c, bds, fx, fy, ft);
-    for (size_t q = 0; q < n; ++q) wds[k0 + q] = 0.0;
-    for (size_t q = 0; q < m; ++q) {
-      const size_t e = k0 + at[q];
-      const uint32_t i = wowner[e];
-      wds[e] = bds[q];
+      const uint32_t i = wowner[e[q]];
+      wds[e[q]] = s[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
       if (kRotation) alpha[i] += ft[q];
     }
+  };
+  const size_t w_end = L.wrow[end];
+  for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kChunk) {
+    const size_t n = std::min(kChunk, w_end - k0);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = wowner[k0 + q], w = wcol[k0 + q];
+      const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = 0.5 * d[i] + 0.5 * wd[w];
+      touch[q] = !(dx * dx + dy * dy >= R * R);
+    }
+    collect(k0, n, wds, wall_batch);
   }
+  if (waiting > 0) wall_batch(0, waiting);
+  waiting = 0;
   if (kRotation)
     for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
 
   // the grain pairs of rows [begin, end): forces written per entry (the
   // partner's gather reads them) and added to the row grain's sums, after
-  // its wall forces, in entry order (the pairs apart add nothing: each sum
-  // begins at +0.0, which adding ±0.0 leaves as it is)
-  const size_t k_end = L.row[end];
-  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kContactBatch) {
-    const size_t n = std::min(kContactBatch, k_end - k0);
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = owner[k0 + q], j = col[k0 + q];
-      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k0 + q];
-      all.dx[q] = dx;
-      all.dy[q] = dy;
-      all.dvx[q] = vx[i] - vx[j];
-      all.dvy[q] = vy[i] - vy[j];
-      if (kRotation) all.spin[q] = om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]);
-      aR[q] = R;
-      touch[q] = !(dx * dx + dy * dy >= R * R);
-    }
-    const size_t m = pack(n);
+  // its wall forces, in entry order
+  const auto pair_batch = [&](size_t at, size_t m) {
+    const uint32_t* e = sel + at;
+    double* s = sds + at;
     for (size_t q = 0; q < m; ++q) {
-      bm[q] = pm[k0 + at[q]];
-      bds[q] = pds[k0 + at[q]];
+      const uint32_t i = owner[e[q]], j = col[e[q]];
+      b.dx[q] = x[j] - x[i];
+      b.dy[q] = y[j] - y[i];
+      b.dvx[q] = vx[i] - vx[j];
+      b.dvy[q] = vy[i] - vy[j];
+      if (kRotation) b.spin[q] = om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]);
+      bR[q] = pR[e[q]];
+      bm[q] = pm[e[q]];
     }
-    contact_forces_batch(b, bR, bm, m, kRotation, c, bds, fx, fy, ft);
-    for (size_t q = 0; q < n; ++q) pds[k0 + q] = pfx[k0 + q] = pfy[k0 + q] = 0.0;
-    if (kRotation)
-      for (size_t q = 0; q < n; ++q) ptq[k0 + q] = 0.0;
+    contact_forces_batch(b, bR, bm, m, kRotation, c, s, fx, fy, ft);
     for (size_t q = 0; q < m; ++q) {
-      const size_t e = k0 + at[q];
-      pds[e] = bds[q];
-      pfx[e] = fx[q];
-      pfy[e] = fy[q];
-      const uint32_t i = owner[e];
+      const uint32_t k = e[q], i = owner[k];
+      pds[k] = s[q];
+      pfx[k] = fx[q];
+      pfy[k] = fy[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
       if (kRotation) {
-        ptq[e] = ft[q];
+        ptq[k] = ft[q];
         rtq[i] += ft[q];
       }
     }
+  };
+  const size_t k_end = L.row[end];
+  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kChunk) {
+    const size_t n = std::min(kChunk, k_end - k0);
+    for (size_t q = 0; q < n; ++q) {
+      const uint32_t i = owner[k0 + q], j = col[k0 + q];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k0 + q];
+      touch[q] = !(dx * dx + dy * dy >= R * R);
+      pfx[k0 + q] = pfy[k0 + q] = 0.0;
+      if (kRotation) ptq[k0 + q] = 0.0;
+    }
+    collect(k0, n, pds, pair_batch);
   }
+  if (waiting > 0) pair_batch(0, waiting);
 }
 
 double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
