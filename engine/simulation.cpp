@@ -21,10 +21,6 @@ constexpr double kPi = 3.14159265358979323846;
 // a re-sort of the grains by cell every this many list builds keeps
 // neighbours close in memory
 constexpr int64_t kSortEvery = 8;
-// the drift is about a nanosecond a grain: below this many grains waking the
-// pool for it costs more than it saves (its results, a maximum and a count,
-// are exact whatever the split)
-constexpr size_t kMinParallelDrift = 16384;
 
 ContactCoeffs coeffs_of(const Params& p) {
   ContactCoeffs c;
@@ -446,19 +442,13 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   ContactBatch b;
   alignas(64) double fx[kContactBatch], fy[kContactBatch], ft[kContactBatch];
   alignas(64) double bR[kContactBatch], bm[kContactBatch];
-  alignas(64) uint8_t touch[kChunk];
   uint32_t sel[kContactBatch + kChunk];            // touching entries waiting for a batch
   alignas(64) double sds[kContactBatch + kChunk];  // and their springs
   size_t waiting = 0;
   // after a chunk's scan: its touching entries join the waiting ones, whose
   // full batches go to `batch`, and the chunk's springs are reset
-  const auto collect = [&](size_t k0, size_t n, double* __restrict springs, auto&& batch) {
-    for (size_t q = 0; q < n; ++q) {
-      sel[waiting] = static_cast<uint32_t>(k0 + q);
-      sds[waiting] = springs[k0 + q];
-      waiting += touch[q];
-    }
-    for (size_t q = 0; q < n; ++q) springs[k0 + q] = 0.0;
+  const auto collect = [&](size_t n, auto&& batch) {
+    waiting += n;
     size_t done = 0;
     for (; waiting - done >= kContactBatch; done += kContactBatch) batch(done, kContactBatch);
     for (size_t q = done; q < waiting; ++q) {
@@ -501,12 +491,18 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   const size_t w_end = L.wrow[end];
   for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kChunk) {
     const size_t n = std::min(kChunk, w_end - k0);
+    uint32_t* __restrict e = sel + waiting;
+    double* __restrict es = sds + waiting;
+    size_t t = 0;
     for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = wowner[k0 + q], w = wcol[k0 + q];
+      const uint32_t k = static_cast<uint32_t>(k0 + q), i = wowner[k], w = wcol[k];
       const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = 0.5 * d[i] + 0.5 * wd[w];
-      touch[q] = !(dx * dx + dy * dy >= R * R);
+      e[t] = k;
+      es[t] = wds[k];
+      t += !(dx * dx + dy * dy >= R * R);
     }
-    collect(k0, n, wds, wall_batch);
+    for (size_t q = 0; q < n; ++q) wds[k0 + q] = 0.0;
+    collect(t, wall_batch);
   }
   if (waiting > 0) wall_batch(0, waiting);
   waiting = 0;
@@ -546,14 +542,20 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   const size_t k_end = L.row[end];
   for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kChunk) {
     const size_t n = std::min(kChunk, k_end - k0);
+    uint32_t* __restrict e = sel + waiting;
+    double* __restrict es = sds + waiting;
+    size_t t = 0;
     for (size_t q = 0; q < n; ++q) {
-      const uint32_t i = owner[k0 + q], j = col[k0 + q];
-      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k0 + q];
-      touch[q] = !(dx * dx + dy * dy >= R * R);
-      pfx[k0 + q] = pfy[k0 + q] = 0.0;
-      if (kRotation) ptq[k0 + q] = 0.0;
+      const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k];
+      e[t] = k;
+      es[t] = pds[k];
+      t += !(dx * dx + dy * dy >= R * R);
     }
-    collect(k0, n, pds, pair_batch);
+    for (size_t q = 0; q < n; ++q) pds[k0 + q] = pfx[k0 + q] = pfy[k0 + q] = 0.0;
+    if (kRotation)
+      for (size_t q = 0; q < n; ++q) ptq[k0 + q] = 0.0;
+    collect(t, pair_batch);
   }
   if (waiting > 0) pair_batch(0, waiting);
 }
@@ -615,44 +617,53 @@ void Simulation::step() {
 
   advance_walls();
 
-  // half kick and drift; the largest move since the list was built
+  // half kick and drift; the largest move since the list was built decides
+  // whether the list is rebuilt before the forces
   const int T = pool_->size();
   std::fill(block_max_.begin(), block_max_.end(), 0.0);
   std::fill(block_below_.begin(), block_below_.end(), 0);
-  if (T == 1 || n < kMinParallelDrift) {
+  const auto list_expired = [&] {
+    double max_disp = 0;
+    for (double m : block_max_) max_disp = std::max(max_disp, m);
+    max_disp = std::sqrt(max_disp);
+    return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
+  };
+  // forces from the half-step velocities, then each grain's pair forces
+  // gathered in a fixed order and the second half kick; on a team, a
+  // barrier between the phases (every pair force is written before any
+  // grain gathers them)
+  const auto forces_and_kick = [&](int t, size_t m) {
+    const size_t b = m * static_cast<size_t>(t) / static_cast<size_t>(T);
+    const size_t e = m * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
+    compute_forces(b, e);
+    pool_->barrier();
+    gather_and_kick(b, e, half);
+  };
+  if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
+  if (T == 1 || n < 2 * static_cast<size_t>(T)) {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
+    if (list_expired()) rebuild();
+    compute_forces(0, n);
+    gather_and_kick(0, n, half);
   } else {
+    // one wake of the team for the step: drift, a barrier, and unless the
+    // list has to be rebuilt first (by the caller, the team helping), the
+    // forces and the kick. Every thread reads the same block maxima, so all
+    // take the same branch.
     pool_->run([&](int t) {
-      size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
-      size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
+      const size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
+      const size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
       block_max_[static_cast<size_t>(t)] = kick_drift(b, e, &block_below_[static_cast<size_t>(t)]);
+      pool_->barrier();
+      if (!list_expired()) forces_and_kick(t, n);
     });
+    if (list_expired()) {
+      rebuild();
+      pool_->run([&](int t) { forces_and_kick(t, n); });
+    }
   }
-  double max_disp = 0;
-  for (double m : block_max_) max_disp = std::max(max_disp, m);
   below_outlet_ = 0;   // grains below the removal line: handle_outflow() looks only then
   for (int64_t c : block_below_) below_outlet_ += c;
-  max_disp = std::sqrt(max_disp);
-  if (need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_) rebuild();
-
-  // forces from the half-step velocities, then each grain's pair forces
-  // gathered in a fixed order and the second half kick
-  const size_t nn = g_.size();
-  if (row_tq_.size() < nn) row_tq_.resize(nn);   // grows only with the grains
-  if (T == 1 || nn < 2 * static_cast<size_t>(T)) {
-    compute_forces(0, nn);
-    gather_and_kick(0, nn, half);
-  } else {
-    // one wake of the team for both phases, a barrier between them (every
-    // pair force is written before any grain gathers them)
-    pool_->run([&](int t) {
-      const size_t b = nn * static_cast<size_t>(t) / static_cast<size_t>(T);
-      const size_t e = nn * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
-      compute_forces(b, e);
-      pool_->barrier();
-      gather_and_kick(b, e, half);
-    });
-  }
 
   handle_outflow();
   ++steps_;
