@@ -4,6 +4,7 @@
 #include "engine/integrate.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -381,7 +382,7 @@ void Simulation::rebuild() {
     permute(nl_.order);
   }
   nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1),
-            pool_.get());
+            team_now_ ? pool_.get() : nullptr);
   wall_disp_ = 0;
   need_rebuild_ = false;
   history_saved_ = false;
@@ -640,7 +641,14 @@ void Simulation::step() {
     gather_and_kick(b, e, half);
   };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
-  if (T == 1 || n < 2 * static_cast<size_t>(T)) {
+  // the team or alone (set_adaptive_team): probes at the start of a period
+  const int64_t k = team_clock_;
+  team_clock_ = (team_clock_ + 1) % kTeamPeriod;
+  const bool probing = adaptive_team_ && k < 2 * kTeamProbe;
+  team_now_ = T > 1 && n >= 2 * static_cast<size_t>(T) &&
+              (!adaptive_team_ || (probing ? k >= kTeamProbe : team_pays_));
+  const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  if (!team_now_) {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
     if (list_expired()) rebuild();
     compute_forces(0, n);
@@ -660,6 +668,14 @@ void Simulation::step() {
     if (list_expired()) {
       rebuild();
       pool_->run([&](int t) { forces_and_kick(t, n); });
+    }
+  }
+  if (probing) {
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    (k < kTeamProbe ? probe_alone_s_ : probe_team_s_) += dt;
+    if (k == 2 * kTeamProbe - 1) {
+      team_pays_ = probe_team_s_ < probe_alone_s_;
+      probe_alone_s_ = probe_team_s_ = 0;
     }
   }
   below_outlet_ = 0;   // grains below the removal line: handle_outflow() looks only then

@@ -93,6 +93,15 @@ class Simulation {
   int64_t passed() const { return passed_; }          // grains through the outlet (both modes)
   int64_t reinserted() const { return reinserted_; }
   int64_t list_builds() const { return nl_.builds; }
+  // With more than one thread, the step uses the team only while it pays:
+  // every kTeamPeriod steps, kTeamProbe steps alone and kTeamProbe on the
+  // team are timed, and the faster way runs the rest of the period (a small
+  // hopper, or a machine whose other cores are busy, can be faster alone).
+  // Results do not depend on it. Off: the team runs every step.
+  void set_adaptive_team(bool on) { adaptive_team_ = on; }
+  // whether the last step ran on the team
+  bool team_in_use() const { return team_now_; }
+  static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128;
 
   double kinetic_energy_erg() const;     // translational + rotational
   double elastic_energy_erg() const;     // ½Y ξ² + ½k_s δs² over the contacts
@@ -161,6 +170,11 @@ class Simulation {
   std::vector<double> block_max_;   // per-thread scratch
   std::vector<int64_t> block_below_;
   int64_t below_outlet_ = 0;        // grains below y_remove_ after this step's drift
+  bool adaptive_team_ = true;       // set_adaptive_team()
+  bool team_now_ = false;           // this step runs on the team
+  bool team_pays_ = true;           // the last probe's verdict
+  int64_t team_clock_ = 0;          // steps into the probe period
+  double probe_alone_s_ = 0, probe_team_s_ = 0;
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;
   std::vector<Observer> observers_;

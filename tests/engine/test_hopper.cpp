@@ -135,12 +135,13 @@ TEST(Hopper, LiveChangeOutOfRangeIsRefusedAndChangesNothing) {
 }
 
 namespace {
-uint64_t run_hash(int64_t seed, int threads, bool live_change) {
+uint64_t run_hash(int64_t seed, int threads, bool live_change, bool adaptive_team = false) {
   Params p;
   p.particles.count = 600;
   p.particles.seed = seed;
   p.run.threads = threads;
   Simulation sim(p);
+  sim.set_adaptive_team(adaptive_team);   // off: every step on the team
   sim.run(2000);
   if (live_change) {
     sim.set("hopper.theta_deg", 40.0);
@@ -159,7 +160,34 @@ TEST(Determinism, SameSeedSameStateDifferentSeedDifferentState) {
 }
 
 TEST(Determinism, BitIdenticalForOneAndTwoThreads) {
-  EXPECT_EQ(run_hash(3, 1, true), run_hash(3, 2, true));
+  const uint64_t alone = run_hash(3, 1, true);
+  EXPECT_EQ(alone, run_hash(3, 2, true));
+  // the team used only while it pays: some steps alone, some on the team
+  EXPECT_EQ(alone, run_hash(3, 2, true, true));
+}
+
+TEST(Determinism, TheTeamIsProbedAloneThenOnTheTeam) {
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  Simulation sim(p);
+  for (int64_t k = 0; k < Simulation::kTeamProbe; ++k) {
+    sim.step();
+    ASSERT_FALSE(sim.team_in_use()) << "step " << k;
+  }
+  for (int64_t k = 0; k < Simulation::kTeamProbe; ++k) {
+    sim.step();
+    ASSERT_TRUE(sim.team_in_use()) << "step " << k;
+  }
+  sim.set_adaptive_team(false);
+  sim.step();
+  EXPECT_TRUE(sim.team_in_use());
+  Params one = p;
+  one.run.threads = 1;
+  Simulation alone(one);
+  alone.set_adaptive_team(false);
+  alone.step();
+  EXPECT_FALSE(alone.team_in_use());
 }
 
 TEST(TimeStep, AboveTheStabilityLimitIsRefused) {
