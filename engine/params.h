@@ -53,7 +53,7 @@ struct RunParams {
   Outflow outflow = Outflow::Discharge;
   double remove_below_d0 = 4.0;       // grains this far below the outlet leave the hopper
   int64_t threads = 1;                // worker threads; results do not depend on it
-  double skin_d0 = 0.25;              // neighbour-list skin
+  double skin_d0 = 0.4;               // neighbour-list skin
   double wall_speed_cm_s = 20.0;      // bound on wall-grain speed during live changes
   double stiffness_scale = 1.0;       // fast classroom mode: s < 1 softens the contacts (below)
 };
