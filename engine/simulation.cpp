@@ -178,6 +178,10 @@ void Simulation::init_common() {
   block_max_.assign(static_cast<size_t>(pool_->size()), 0.0);
   block_below_.assign(static_cast<size_t>(pool_->size()), 0);
   need_rebuild_ = true;
+  // the first build sorts the grains by cell: a fill places them in random
+  // order, and a large hopper in random order misses the caches at every
+  // neighbour
+  rebuilds_since_sort_ = kSortEvery - 1;
   rebuild();
   // accelerations of the initial state, so that the first half kick has them
   const size_t n = g_.size();

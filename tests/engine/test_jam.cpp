@@ -3,6 +3,7 @@
 // tiny outlet (it jams) and a wide one (it never does).
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 #include "engine/jam.h"
@@ -137,18 +138,26 @@ void run_with(Simulation& sim, Measurements& m, double seconds) {
   }
 }
 
+// An outlet of 1.5 grain diameters: no two grains pass side by side, and an
+// arch of two or three forms within a fraction of a second for every seed
+// tried (12 of 12 by 0.16 s; an outlet of 2 diameters jams for about a third
+// of the seeds by 0.25 s, too few for a test of the detector)
 TEST(JamDetector, TinyOutletJams) {
-  Params p = small_hopper(200, 2.0);
-  Simulation sim(p);
-  Measurements m(p);
-  run_with(sim, m, 0.25);
-  ASSERT_FALSE(m.jam().jams().empty()) << "state " << to_string(m.jam().state());
-  EXPECT_EQ(m.jam().state(), FlowState::Jammed);
-  const JamEvent& e = m.jam().jams().front();
-  EXPECT_GE(e.arch_ids.size(), 2u);
-  EXPECT_GT(e.in_hopper, 150);
-  EXPECT_EQ(m.remaining(), e.in_hopper);
-  EXPECT_LT(e.arch_top_cm, (2.0 + 2.0) * p.d0_cm());
+  for (int64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Params p = small_hopper(200, 1.5);
+    p.particles.seed = seed;
+    Simulation sim(p);
+    Measurements m(p);
+    run_with(sim, m, 0.25);
+    ASSERT_FALSE(m.jam().jams().empty()) << "state " << to_string(m.jam().state());
+    EXPECT_EQ(m.jam().state(), FlowState::Jammed);
+    const JamEvent& e = m.jam().jams().front();
+    EXPECT_GE(e.arch_ids.size(), 2u);
+    EXPECT_GT(e.in_hopper, 150);
+    EXPECT_EQ(m.remaining(), e.in_hopper);
+    EXPECT_LT(e.arch_top_cm, (2.0 + 2.0) * p.d0_cm());
+  }
 }
 
 TEST(JamDetector, WideOutletNeverJams) {
@@ -162,7 +171,7 @@ TEST(JamDetector, WideOutletNeverJams) {
 }
 
 TEST(JamDetector, ClearedJamsLetTheFlowGoOn) {
-  Params p = small_hopper(200, 2.0);
+  Params p = small_hopper(200, 1.5);
   p.measure.clear_jams = true;
   Simulation sim(p);
   Measurements m(p);
