@@ -641,7 +641,7 @@ void Simulation::step() {
     const size_t b = m * static_cast<size_t>(t) / static_cast<size_t>(T);
     const size_t e = m * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
     compute_forces(b, e);
-    pool_->barrier();
+    pool_->barrier(t);
     gather_and_kick(b, e, half);
   };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
@@ -666,7 +666,7 @@ void Simulation::step() {
       const size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
       const size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
       block_max_[static_cast<size_t>(t)] = kick_drift(b, e, &block_below_[static_cast<size_t>(t)]);
-      pool_->barrier();
+      pool_->barrier(t);
       if (!list_expired()) forces_and_kick(t, n);
     });
     if (list_expired()) {

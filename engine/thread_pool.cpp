@@ -17,16 +17,26 @@ namespace {
 constexpr int kSpinRounds = 256;
 constexpr int kYieldRounds = kSpinRounds + 64;
 
-inline void backoff(int round) {
-  if (round < kSpinRounds) {
-    HOPPER_PAUSE();
-  } else {
-    std::this_thread::yield();
+// waits until a counter has reached `target` (it only grows, and is within
+// 2^31 of the target: the difference modulo 2^32 tells), spinning, yielding,
+// then sleeping on its changes
+void wait_at_least(const std::atomic<uint32_t>& a, uint32_t target) {
+  for (int round = 0;; ++round) {
+    const uint32_t v = a.load(std::memory_order_acquire);
+    if (static_cast<int32_t>(v - target) >= 0) return;
+    if (round < kSpinRounds) {
+      HOPPER_PAUSE();
+    } else if (round < kYieldRounds) {
+      std::this_thread::yield();
+    } else {
+      a.wait(v, std::memory_order_acquire);
+    }
   }
 }
 }  // namespace
 
-ThreadPool::ThreadPool(int threads) : size_(threads < 1 ? 1 : threads) {
+ThreadPool::ThreadPool(int threads)
+    : size_(threads < 1 ? 1 : threads), lines_(new Line[static_cast<size_t>(size_)]) {
   for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
 }
 
@@ -43,38 +53,24 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
     return;
   }
   job_ = &fn;
-  pending_.store(size_ - 1, std::memory_order_release);
-  generation_.fetch_add(1, std::memory_order_acq_rel);
+  // only this thread writes the generation: a store, not a read-modify-write
+  const uint32_t g = generation_.load(std::memory_order_relaxed) + 1;
+  generation_.store(g, std::memory_order_release);
   generation_.notify_all();
   fn(0);
-  // wait for the others
-  for (int spin = 0; pending_.load(std::memory_order_acquire) != 0; ++spin) {
-    if (spin < kYieldRounds) {
-      backoff(spin);
-    } else {
-      int p = pending_.load(std::memory_order_acquire);
-      if (p != 0) pending_.wait(p, std::memory_order_acquire);
-    }
-  }
+  for (int t = 1; t < size_; ++t) wait_at_least(lines_[t].done, g);
 }
 
-void ThreadPool::barrier() {
+void ThreadPool::barrier(int t) {
   if (size_ == 1) return;
-  const uint32_t g = barrier_generation_.load(std::memory_order_acquire);
-  if (barrier_count_.fetch_add(1, std::memory_order_acq_rel) == size_ - 1) {
-    // the last to arrive opens it for the others
-    barrier_count_.store(0, std::memory_order_relaxed);
-    barrier_generation_.fetch_add(1, std::memory_order_acq_rel);
-    barrier_generation_.notify_all();
-    return;
-  }
-  for (int spin = 0; barrier_generation_.load(std::memory_order_acquire) == g; ++spin) {
-    if (spin < kYieldRounds) {
-      backoff(spin);
-    } else {
-      barrier_generation_.wait(g, std::memory_order_acquire);
-    }
-  }
+  // each thread counts its own arrivals on its own line, and waits for the
+  // others' counts to reach its own
+  std::atomic<uint32_t>& mine = lines_[t].arrived;
+  const uint32_t e = mine.load(std::memory_order_relaxed) + 1;
+  mine.store(e, std::memory_order_release);
+  mine.notify_all();
+  for (int u = 0; u < size_; ++u)
+    if (u != t) wait_at_least(lines_[u].arrived, e);
 }
 
 void ThreadPool::worker(int t) {
@@ -82,18 +78,12 @@ void ThreadPool::worker(int t) {
   // before this thread is first scheduled
   uint32_t seen = 0;
   for (;;) {
-    uint32_t g;
-    for (int spin = 0; (g = generation_.load(std::memory_order_acquire)) == seen; ++spin) {
-      if (spin < kYieldRounds) {
-        backoff(spin);
-      } else {
-        generation_.wait(seen, std::memory_order_acquire);
-      }
-    }
-    seen = g;
+    wait_at_least(generation_, seen + 1);
+    seen = generation_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_acquire)) return;
     (*job_)(t);
-    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+    lines_[t].done.store(seen, std::memory_order_release);
+    lines_[t].done.notify_all();
   }
 }
 

@@ -1,16 +1,21 @@
 // ThreadPool: a fixed team of worker threads that run one function together.
 //
 // The engine's step is a few short phases (a few microseconds each for a
-// small hopper), so the workers spin briefly on a generation counter before
-// they sleep on it (C++20 atomic wait), instead of a condition variable per
-// phase. Work is split by the caller into ranges of particles; every output
-// element is written by exactly one thread and every reduction is done over
-// fixed blocks in a fixed order, so results do not depend on the thread count.
+// small hopper), so the workers spin briefly before they sleep (C++20
+// atomic wait), instead of a condition variable per phase; and every
+// signal between threads is a store to a cache line of the signalling
+// thread's own, which the others only read, so that a wake, a barrier or a
+// join costs about one transfer of a line between cores. Work is split by
+// the caller into ranges of particles; every output element is written by
+// exactly one thread and every reduction is done over fixed blocks in a
+// fixed order, so results do not depend on the thread count.
 #pragma once
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -29,9 +34,10 @@ class ThreadPool {
   // returns when all have finished.
   void run(const std::function<void(int)>& fn);
 
-  // Inside run(): waits until every thread of the team has reached it. Each
-  // thread must call it the same number of times in one run.
-  void barrier();
+  // Inside run(), called by thread t: waits until every thread of the team
+  // has reached it. Each thread must call it the same number of times in
+  // one run.
+  void barrier(int t);
 
   // Splits [0, n) into size() contiguous ranges and runs fn(begin, end) on each.
   template <class F>
@@ -50,14 +56,20 @@ class ThreadPool {
  private:
   void worker(int t);
 
+  // one cache line a thread: what it signals to the others
+  // (32-bit counters, compared by their wrapping difference: waiting on a
+  // 32-bit atomic is a futex on the counter itself, with no shared state)
+  struct alignas(64) Line {
+    std::atomic<uint32_t> done{0};      // the last run it finished (workers)
+    std::atomic<uint32_t> arrived{0};   // the barriers it has reached, counted over all runs
+  };
+
   int size_;
   std::vector<std::thread> threads_;
   const std::function<void(int)>* job_ = nullptr;
-  std::atomic<uint32_t> generation_{0};
-  std::atomic<int> pending_{0};
+  alignas(64) std::atomic<uint32_t> generation_{0};   // the runs begun (the caller's line)
   std::atomic<bool> stop_{false};
-  std::atomic<int> barrier_count_{0};
-  std::atomic<uint32_t> barrier_generation_{0};
+  std::unique_ptr<Line[]> lines_;
 };
 
 }  // namespace hopper

@@ -1,0 +1,71 @@
+// ThreadPool: every thread runs each job once, barriers order the phases
+// (what one thread writes before a barrier, every thread reads after it),
+// and the team survives many short runs and long idle gaps, as the step's
+// phases use it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "engine/thread_pool.h"
+
+namespace hopper {
+namespace {
+
+TEST(ThreadPool, EveryThreadRunsEachJobOnce) {
+  for (int threads : {1, 2, 3, 4}) {
+    ThreadPool pool(threads);
+    ASSERT_EQ(pool.size(), threads);
+    std::vector<int> hits(static_cast<size_t>(threads), 0);
+    for (int r = 0; r < 1000; ++r) pool.run([&](int t) { ++hits[static_cast<size_t>(t)]; });
+    for (int t = 0; t < threads; ++t) EXPECT_EQ(hits[static_cast<size_t>(t)], 1000) << threads;
+  }
+  ThreadPool none(0);   // fewer than one thread: the caller alone
+  EXPECT_EQ(none.size(), 1);
+}
+
+TEST(ThreadPool, BarriersOrderThePhasesOfARun) {
+  for (int threads : {2, 3, 4}) {
+    ThreadPool pool(threads);
+    const size_t T = static_cast<size_t>(threads);
+    std::vector<int> a(T, 0), b(T, 0);
+    int64_t errors = 0;
+    std::vector<int64_t> seen(T, 0);
+    for (int r = 1; r <= 2000; ++r) {
+      pool.run([&](int t) {
+        const size_t me = static_cast<size_t>(t);
+        a[me] = r;   // phase 1: each writes its own
+        pool.barrier(t);
+        int64_t s = 0;   // phase 2: each reads all of phase 1
+        for (size_t u = 0; u < T; ++u) s += a[u] == r ? 0 : 1;
+        b[me] = r;
+        pool.barrier(t);
+        for (size_t u = 0; u < T; ++u) s += b[u] == r ? 0 : 1;   // phase 3
+        seen[me] = s;
+      });
+      for (int64_t s : seen) errors += s;
+    }
+    EXPECT_EQ(errors, 0) << threads << " threads";
+  }
+}
+
+TEST(ThreadPool, WakesAfterSleepingAndParallelForCoversTheRange) {
+  ThreadPool pool(2);
+  std::atomic<int> total{0};
+  for (int r = 0; r < 3; ++r) {
+    // long enough for the worker to stop spinning and sleep
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    pool.run([&](int) { total.fetch_add(1); });
+  }
+  EXPECT_EQ(total.load(), 6);
+  std::vector<int> hit(1001, 0);
+  pool.parallel_for(hit.size(), [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) ++hit[i];
+  });
+  for (size_t i = 0; i < hit.size(); ++i) ASSERT_EQ(hit[i], 1) << i;
+}
+
+}  // namespace
+}  // namespace hopper
