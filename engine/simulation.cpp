@@ -450,8 +450,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   uint32_t sel[kContactBatch + kChunk];            // touching entries waiting for a batch
   alignas(64) double sds[kContactBatch + kChunk];  // and their springs
   size_t waiting = 0;
-  // after a chunk's scan: its touching entries join the waiting ones, whose
-  // full batches go to `batch`, and the chunk's springs are reset
+  // after a chunk's scan has appended its n touching entries (and their
+  // springs) to the waiting ones: the full batches go to `batch`, the rest
+  // waits for the next chunk
   const auto collect = [&](size_t n, auto&& batch) {
     waiting += n;
     size_t done = 0;
