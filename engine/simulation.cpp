@@ -649,7 +649,7 @@ void Simulation::step() {
   // the team or alone (set_adaptive_team): probes at the start of a period
   const int64_t k = team_clock_;
   team_clock_ = (team_clock_ + 1) % kTeamPeriod;
-  const bool probing = adaptive_team_ && k < 2 * kTeamProbe;
+  const bool probing = adaptive_team_ && T > 1 && k < 2 * kTeamProbe;
   team_now_ = T > 1 && n >= 2 * static_cast<size_t>(T) &&
               (!adaptive_team_ || (probing ? k >= kTeamProbe : team_pays_));
   const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
