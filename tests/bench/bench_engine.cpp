@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "app/bench.h"
+#include "engine/thread_pool.h"
 
 namespace {
 
@@ -30,3 +31,23 @@ BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Iterations(30000)
     ->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(10000)
     ->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+namespace {
+
+// The fixed cost of a step on a team: the signals of one step (a wake, the
+// two barriers between drift, forces and gather, a join) with no work in
+// between. On two threads this is what a second thread has to win back
+// from its half of the work (docs/performance.md).
+void BM_TeamStepSignals(benchmark::State& state) {
+  hopper::ThreadPool pool(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    pool.run([&](int t) {
+      pool.barrier(t);
+      pool.barrier(t);
+    });
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_TeamStepSignals)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
