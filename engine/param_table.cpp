@@ -124,7 +124,8 @@ std::vector<FieldSpec> make_table() {
                    [](Params& p) { return &p.run.remove_below_d0; },
                    "Grains whose centre falls this far below the outlet leave the hopper."));
   t.push_back(integer("run.threads", "", 1, 256, false, [](Params& p) { return &p.run.threads; },
-                      "Worker threads of the engine; results are bit-identical for any count."));
+                      "Worker threads of the engine, used while they make the step faster (timed every "
+                      "8192 steps); results are bit-identical for any count."));
   t.push_back(real("run.skin_d0", "d0", 0.01, 2, false, [](Params& p) { return &p.run.skin_d0; },
                    "Neighbour-list skin: the list is rebuilt when a grain moved half of it."));
   t.push_back(real("run.wall_speed_cm_s", "cm/s", 0.01, 1000, false,
