@@ -470,7 +470,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // until the gather phase adds the column and turns them into
   // accelerations; the pairs apart add nothing: each sum begins at +0.0,
   // which adding ±0.0 leaves as it is)
-  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = rtq[i] = 0.0;
+  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = 0.0;
+  if (kRotation)
+    for (size_t i = begin; i < end; ++i) rtq[i] = 0.0;
   const auto wall_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -638,12 +640,13 @@ void Simulation::step() {
   // gathered in a fixed order and the second half kick; on a team, a
   // barrier between the phases (every pair force is written before any
   // grain gathers them)
-  const auto forces_and_kick = [&](int t, size_t m) {
-    const size_t b = m * static_cast<size_t>(t) / static_cast<size_t>(T);
-    const size_t e = m * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
-    compute_forces(b, e);
+  // thread t's grains on the team: the same range in every phase, so that
+  // each thread's grains stay in its core's caches from phase to phase
+  const auto first = [&](int t) { return n * static_cast<size_t>(t) / static_cast<size_t>(T); };
+  const auto forces_and_kick = [&](int t) {
+    compute_forces(first(t), first(t + 1));
     pool_->barrier(t);
-    gather_and_kick(b, e, half);
+    gather_and_kick(first(t), first(t + 1), half);
   };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
   // the team or alone (set_adaptive_team): probes at the start of a period
@@ -664,15 +667,14 @@ void Simulation::step() {
     // forces and the kick. Every thread reads the same block maxima, so all
     // take the same branch.
     pool_->run([&](int t) {
-      const size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
-      const size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
-      block_max_[static_cast<size_t>(t)] = kick_drift(b, e, &block_below_[static_cast<size_t>(t)]);
+      block_max_[static_cast<size_t>(t)] =
+          kick_drift(first(t), first(t + 1), &block_below_[static_cast<size_t>(t)]);
       pool_->barrier(t);
-      if (!list_expired()) forces_and_kick(t, n);
+      if (!list_expired()) forces_and_kick(t);
     });
     if (list_expired()) {
       rebuild();
-      pool_->run([&](int t) { forces_and_kick(t, n); });
+      pool_->run(forces_and_kick);
     }
   }
   if (probing) {
