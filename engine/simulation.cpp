@@ -592,18 +592,21 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   double* __restrict vx = g_.vx.data();
   double* __restrict vy = g_.vy.data();
   const double* __restrict inv_m = g_.inv_m.data();
+  const double gx = gx_, gy = gy_;
+  uint32_t q = trow[b];
   for (size_t i = b; i < e; ++i) {
     // the wall forces and the row's pair forces are already in ax, ay
     double fx = ax[i], fy = ay[i];
-    for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
+    for (const uint32_t q_end = trow[i + 1]; q < q_end; ++q) {
       const uint32_t k = tk[q];
       fx -= pfx[k];
       fy -= pfy[k];
     }
-    ax[i] = gx_ + fx * inv_m[i];
-    ay[i] = gy_ + fy * inv_m[i];
-    vx[i] += half * ax[i];
-    vy[i] += half * ay[i];
+    const double ai = gx + fx * inv_m[i], bi = gy + fy * inv_m[i];
+    ax[i] = ai;
+    ay[i] = bi;
+    vx[i] += half * ai;
+    vy[i] += half * bi;
   }
   if (rot) {
     const double* __restrict rtq = row_tq_.data();
