@@ -155,48 +155,80 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     P.ds.clear();
     P.wcol.clear();
     P.wds.clear();
+    // local pointers: the rows' appends cannot alias the grains read
+    const double* __restrict gx = g.x.data();
+    const double* __restrict gy = g.y.data();
+    const double* __restrict gd = g.d.data();
+    const double* __restrict wx = w.x.data();
+    const double* __restrict wy = w.y.data();
+    const double* __restrict wd = w.d.data();
+    const uint32_t* __restrict cs = cell_start.data();
+    const uint32_t* __restrict ci = cell_items.data();
+    const uint32_t* __restrict wcs = wcell_start.data();
+    const uint32_t* __restrict wci = wcell_items.data();
+    const int* __restrict pcx = cx.data();
+    const int* __restrict pcy = cy.data();
+    const double sk = skin;
     for (size_t i = b; i < e; ++i) {
-      const double xi = g.x[i], yi = g.y[i], ri = 0.5 * g.d[i];
-      const int x0 = std::max(cx[i] - 1, 0), x1 = std::min(cx[i] + 1, nx - 1);
-      const int y0 = std::max(cy[i] - 1, 0), y1 = std::min(cy[i] + 1, ny - 1);
+      const double xi = gx[i], yi = gy[i], ri = 0.5 * gd[i];
+      const int x0 = std::max(pcx[i] - 1, 0), x1 = std::min(pcx[i] + 1, nx - 1);
+      const int y0 = std::max(pcy[i] - 1, 0), y1 = std::min(pcy[i] + 1, ny - 1);
+      // the candidates' count bounds the row: the row's entries are
+      // appended without a branch into room for all of them
+      size_t cand = 0, wcand = 0;
+      for (int yy = y0; yy <= y1; ++yy) {
+        const size_t c0 = static_cast<size_t>(yy) * nx;
+        cand += cs[c0 + x1 + 1] - cs[c0 + x0];
+        wcand += wcs[c0 + x1 + 1] - wcs[c0 + x0];
+      }
       const size_t first = P.col.size();
+      P.col.resize(first + cand);
+      uint32_t* __restrict out = P.col.data() + first;
+      size_t t = 0;
       for (int yy = y0; yy <= y1; ++yy) {
         for (int xx = x0; xx <= x1; ++xx) {
           const size_t c = static_cast<size_t>(yy) * nx + xx;
           // a cell's grains are in increasing slot order (the binning is a
           // stable counting sort), and slots follow the cells (re-sorted
           // every few builds): skip the grains at or below i at once
-          uint32_t q = cell_start[c];
-          const uint32_t q_end = cell_start[c + 1];
-          if (q == q_end || cell_items[q_end - 1] <= i) continue;
-          while (cell_items[q] <= i) ++q;
+          uint32_t q = cs[c];
+          const uint32_t q_end = cs[c + 1];
+          if (q == q_end || ci[q_end - 1] <= i) continue;
+          while (ci[q] <= i) ++q;
           for (; q < q_end; ++q) {
-            const uint32_t j = cell_items[q];
-            const double dx = g.x[j] - xi, dy = g.y[j] - yi;
-            const double cut = ri + 0.5 * g.d[j] + skin;
-            if (dx * dx + dy * dy < cut * cut) P.col.push_back(j);
+            const uint32_t j = ci[q];
+            const double dx = gx[j] - xi, dy = gy[j] - yi;
+            const double cut = ri + 0.5 * gd[j] + sk;
+            out[t] = j;
+            t += dx * dx + dy * dy < cut * cut;
           }
         }
       }
+      P.col.resize(first + t);
       sort_and_restore(P.col, P.ds, first, stage_row[i], stage_row[i + 1], staged,
                        [](uint32_t j) { return j; });
-      row[i + 1] = static_cast<uint32_t>(P.col.size() - first);
+      row[i + 1] = static_cast<uint32_t>(t);
 
       const size_t wfirst = P.wcol.size();
-      for (int yy = y0; yy <= y1; ++yy) {
-        for (int xx = x0; xx <= x1; ++xx) {
-          const size_t c = static_cast<size_t>(yy) * nx + xx;
-          for (uint32_t q = wcell_start[c]; q < wcell_start[c + 1]; ++q) {
-            const uint32_t k = wcell_items[q];
-            const double dx = w.x[k] - xi, dy = w.y[k] - yi;
-            const double cut = ri + 0.5 * w.d[k] + skin;
-            if (dx * dx + dy * dy < cut * cut) P.wcol.push_back(k);
+      size_t wt = 0;
+      if (wcand > 0) {
+        P.wcol.resize(wfirst + wcand);
+        uint32_t* __restrict wout = P.wcol.data() + wfirst;
+        for (int yy = y0; yy <= y1; ++yy) {
+          const size_t c0 = static_cast<size_t>(yy) * nx;
+          for (uint32_t q = wcs[c0 + x0]; q < wcs[c0 + x1 + 1]; ++q) {
+            const uint32_t k = wci[q];
+            const double dx = wx[k] - xi, dy = wy[k] - yi;
+            const double cut = ri + 0.5 * wd[k] + sk;
+            wout[wt] = k;
+            wt += dx * dx + dy * dy < cut * cut;
           }
         }
+        P.wcol.resize(wfirst + wt);
       }
       sort_and_restore(P.wcol, P.wds, wfirst, wstage_row[i], wstage_row[i + 1], wstaged,
                        [&](uint32_t k) { return w.id[k]; });
-      wrow[i + 1] = static_cast<uint32_t>(P.wcol.size() - wfirst);
+      wrow[i + 1] = static_cast<uint32_t>(wt);
     }
   };
   if (T == 1) {
