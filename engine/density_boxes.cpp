@@ -50,7 +50,6 @@ DensityBoxes::DensityBoxes(const BoxGrid& grid, int samples_per_frame)
 
 void DensityBoxes::reserve(size_t grains) {
   idx_.reserve(grains);
-  pcell_.reserve(grains);
 }
 
 void DensityBoxes::set_probe(double y_cm) {
@@ -67,13 +66,15 @@ namespace {
 // one, so that after clamping into [0, cells + 1] truncation is floor and
 // the conversion to int is exact and defined; centres outside the grid (and
 // NaN) go to the spare slot `outside`. The probe is a box of the axis
-// column, so `probe` is (column − axis)·4 + the row against the probe box
-// (0 below, 1 inside, 2 above): 1 exactly when the centre is in the probe.
+// column: a centre is in it when its column is the axis and its row against
+// the probe box is 1 (0 below, 1 inside, 2 above). Returns the number of
+// centres in the probe.
 HOPPER_CLONES
-void locate(const double* __restrict__ x, const double* __restrict__ y, size_t n,
-            int32_t* __restrict__ idx, int32_t* __restrict__ probe, double x0, double y0,
-            double ib, int32_t cols, int32_t rows, int32_t outside, int32_t axis, double py0) {
+uint32_t locate(const double* __restrict__ x, const double* __restrict__ y, size_t n,
+                int32_t* __restrict__ idx, double x0, double y0, double ib, int32_t cols,
+                int32_t rows, int32_t outside, int32_t axis, double py0) {
   const double cx1 = cols + 1.0, cy1 = rows + 1.0;
+  uint32_t in_probe = 0;
   for (size_t i = 0; i < n; ++i) {
     double fx = (x[i] - x0) * ib + 1.0, fy = (y[i] - y0) * ib + 1.0;
     fx = fx > 0.0 ? fx : 0.0;
@@ -87,30 +88,21 @@ void locate(const double* __restrict__ x, const double* __restrict__ y, size_t n
     double gy = (y[i] - py0) * ib + 1.0;
     gy = gy > 0.0 ? gy : 0.0;
     gy = gy < 3.0 ? gy : 3.0;
-    probe[i] = (ix - axis) * 4 + static_cast<int32_t>(gy);
+    in_probe += (ix == axis) & (static_cast<int32_t>(gy) == 1);
   }
+  return in_probe;
 }
 
 }  // namespace
 
 bool DensityBoxes::add_sample(const double* x, const double* y, size_t n) {
-  if (idx_.size() < n) {
-    // grows with the grain count only
-    idx_.resize(n);
-    pcell_.resize(n);
-  }
-  locate(x, y, n, idx_.data(), pcell_.data(), grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
-         grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
-         probe_y_ - 0.5 * grid_.box_cm);
+  if (idx_.size() < n) idx_.resize(n);   // grows with the grain count only
+  probe_acc_ += locate(x, y, n, idx_.data(), grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
+                       grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
+                       probe_y_ - 0.5 * grid_.box_cm);
   uint32_t* acc = acc_.data();
   const int32_t* idx = idx_.data();
-  const int32_t* pc = pcell_.data();
-  uint32_t probe = 0;
-  for (size_t i = 0; i < n; ++i) {
-    ++acc[idx[i]];
-    probe += pc[i] == 1 ? 1u : 0u;
-  }
-  probe_acc_ += probe;
+  for (size_t i = 0; i < n; ++i) ++acc[idx[i]];
   if (++in_frame_ < spf_) return false;
 
   // close the frame

@@ -82,7 +82,6 @@ class DensityBoxes {
   double inv_box_;
   std::vector<uint32_t> acc_;        // centres per box over the frame being built, + a spare slot
   std::vector<int32_t> idx_;         // scratch: each centre's box
-  std::vector<int32_t> pcell_;       // scratch: each centre's place around the probe (4: inside)
   std::vector<float> frame_;
   uint32_t probe_acc_ = 0;
   int in_frame_ = 0;
