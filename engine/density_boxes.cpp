@@ -60,9 +60,9 @@ void DensityBoxes::set_probe(double y_cm) {
 namespace {
 
 // The box of every centre, and where it is against the probe's rows, in a
-// loop without branches so that it vectorises (and runs the AVX2 clone
-// where the processor has it: the results are integers from the same IEEE
-// operations either way). Coordinates are scaled to boxes and shifted by
+// loop without branches so that it vectorises (and runs the AVX-512 or AVX2
+// clone where the processor has it: the results are integers from the same
+// IEEE operations on each). Coordinates are scaled to boxes and shifted by
 // one, so that after clamping into [0, cells + 1] truncation is floor and
 // the conversion to int is exact and defined; centres outside the grid (and
 // NaN) go to the spare slot `outside`. The probe is a box of the axis

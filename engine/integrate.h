@@ -1,6 +1,6 @@
 // The grain-wise loops of the velocity Verlet step, as plain loops over
-// arrays that the compiler vectorises (an AVX2 clone beside the baseline;
-// the same bits either way).
+// arrays that the compiler vectorises (AVX-512 and AVX2 clones beside the
+// baseline; the same bits on each).
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,7 @@
-// HOPPER_CLONES: a function compiled twice, for AVX2 and for the baseline
-// x86-64, the loader picking the clone the processor runs. The results are
-// the same bits either way: the same IEEE operations on the same values
-// (-ffp-contract=off: no fused multiply-adds). No clones under the
+// HOPPER_CLONES: a function compiled three times, for AVX-512 (x86-64-v4),
+// for AVX2 and for the baseline x86-64, the loader picking the clone the
+// processor runs. The results are the same bits on each: the same IEEE
+// operations on the same values (-ffp-contract=off: no fused multiply-adds). No clones under the
 // sanitizers (their resolver runs before the sanitizer's runtime is up) or
 // away from x86-64.
 #pragma once
@@ -18,5 +18,5 @@
 #if defined(HOPPER_NO_CLONES)
 #define HOPPER_CLONES
 #else
-#define HOPPER_CLONES __attribute__((target_clones("avx2", "default")))
+#define HOPPER_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
