@@ -357,11 +357,6 @@ struct CheckpointAccess {
     w.array("list.row", L.row);
     w.array("list.col", L.col);
     w.array("list.ds", L.ds);
-    w.array("list.fx", L.fx);
-    w.array("list.fy", L.fy);
-    w.array("list.tq", L.tq);
-    w.array("list.trow", L.trow);
-    w.array("list.tk", L.tk);
     w.array("list.wrow", L.wrow);
     w.array("list.wcol", L.wcol);
     w.array("list.wds", L.wds);
@@ -499,11 +494,6 @@ struct CheckpointAccess {
     L.col = r.array<uint32_t>("list.col");
     const int64_t np = static_cast<int64_t>(L.col.size());
     L.ds = r.array<double>("list.ds", np);
-    L.fx = r.array<double>("list.fx", np);
-    L.fy = r.array<double>("list.fy", np);
-    L.tq = r.array<double>("list.tq", np);
-    L.trow = r.array<uint32_t>("list.trow", n + 1);
-    L.tk = r.array<uint32_t>("list.tk", np);
     L.wrow = r.array<uint32_t>("list.wrow", n + 1);
     L.wcol = r.array<uint32_t>("list.wcol");
     L.wds = r.array<double>("list.wds", static_cast<int64_t>(L.wcol.size()));
@@ -533,8 +523,7 @@ struct CheckpointAccess {
     for (int64_t k = 0; k < nw; ++k)
       if (!in_grid(w.x[k], w.y[k]))
         r.fail("wall grain " + std::to_string(k) + " lies far outside the neighbour grid");
-    if (!all_finite(L.ds) || !all_finite(L.fx) || !all_finite(L.fy) || !all_finite(L.tq) ||
-        !all_finite(L.wds))
+    if (!all_finite(L.ds) || !all_finite(L.wds))
       r.fail("the contact springs hold values that are not finite numbers");
 
     // the time-step check
@@ -642,14 +631,6 @@ struct CheckpointAccess {
       r.fail("the wall list's row index is inconsistent");
     for (uint32_t k : L.wcol)
       if (k >= nw) r.fail("the wall list names a wall grain out of range");
-    // the transposed index must be exactly the one a build makes
-    std::vector<uint32_t> trow(n + 1, 0);
-    for (uint32_t j : L.col) ++trow[j + 1];
-    for (size_t i = 0; i < n; ++i) trow[i + 1] += trow[i];
-    if (trow != L.trow) r.fail("the pair list's transposed index is inconsistent");
-    std::vector<uint32_t> fill(trow.begin(), trow.end() - 1), tk(L.col.size());
-    for (uint32_t k = 0; k < L.col.size(); ++k) tk[fill[L.col[k]]++] = k;
-    if (tk != L.tk) r.fail("the pair list's transposed entries are inconsistent");
   }
 };
 

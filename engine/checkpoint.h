@@ -5,8 +5,9 @@
 // exactly, not rebuilt: the parameters with their live changes, the wall
 // geometry and where it is moving to, the wall grains and their velocities,
 // the grains in their slot order (slot order decides the order of the force
-// sums), the Verlet list with its springs and transposed index, the springs
-// saved for the next build, and every counter (steps, removed, re-insertion
+// sums), the Verlet list with its springs (its transposed index and entry
+// data follow from the rows and the grains), the springs saved for the next
+// build, and every counter (steps, removed, re-insertion
 // draws, builds since the last sort, wall motion since the last build).
 // Scratch that each step rebuilds before reading it is not saved. Observers
 // (the measurements) are not part of a Simulation and not in the file: the
@@ -38,7 +39,7 @@ namespace hopper {
 
 class Simulation;
 
-constexpr uint32_t kCheckpointVersion = 1;
+constexpr uint32_t kCheckpointVersion = 2;
 constexpr char kCheckpointMagic[8] = {'H', 'O', 'P', 'P', 'E', 'R', 'C', 'K'};
 constexpr size_t kCheckpointHeaderBytes = 32;
 constexpr size_t kCheckpointTrailerBytes = 8;

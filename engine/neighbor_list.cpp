@@ -261,18 +261,6 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     row[i + 1] += row[i];
     wrow[i + 1] += wrow[i];
   }
-  fx.assign(col.size(), 0.0);
-  fy.assign(col.size(), 0.0);
-  tq.assign(col.size(), 0.0);
-
-  // transposed index: for each grain, the entries where it is the partner,
-  // in increasing entry order
-  trow.assign(n + 1, 0);
-  for (uint32_t j : col) ++trow[j + 1];
-  for (size_t i = 0; i < n; ++i) trow[i + 1] += trow[i];
-  tk.resize(col.size());
-  s_fill.assign(trow.begin(), trow.end() - 1);
-  for (uint32_t k = 0; k < col.size(); ++k) tk[s_fill[col[k]]++] = k;
   index_entries(g);
 
   for (size_t i = 0; i < n; ++i) {
@@ -307,9 +295,6 @@ void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_befo
         if (j == UINT32_MAX) continue;
         col[out] = j;
         ds[out] = ds[k];
-        fx[out] = fx[k];
-        fy[out] = fy[k];
-        tq[out] = tq[k];
         ++out;
       }
       wrow[ni] = wout;
@@ -328,17 +313,8 @@ void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_befo
   wrow.resize(n + 1);
   col.resize(out);
   ds.resize(out);
-  fx.resize(out);
-  fy.resize(out);
-  tq.resize(out);
   wcol.resize(wout);
   wds.resize(wout);
-  trow.assign(n + 1, 0);
-  for (uint32_t j : col) ++trow[j + 1];
-  for (size_t i = 0; i < n; ++i) trow[i + 1] += trow[i];
-  tk.resize(col.size());
-  s_fill.assign(trow.begin(), trow.end() - 1);
-  for (uint32_t k = 0; k < col.size(); ++k) tk[s_fill[col[k]]++] = k;
   index_entries(g);
 }
 
@@ -353,18 +329,30 @@ void NeighborList::index_entries(const Grains& g) {
   R.resize(col.size());
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
+  trow.assign(n + 1, 0);
   for (size_t i = 0; i < n; ++i) {
     const double im = g.inv_m[i], ri = 0.5 * g.d[i];
     for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
       owner[k] = static_cast<uint32_t>(i);
       m_eff[k] = 1.0 / (im + g.inv_m[col[k]]);
       R[k] = ri + 0.5 * g.d[col[k]];
+      if (!same_block(static_cast<uint32_t>(i), col[k])) ++trow[col[k] + 1];
     }
     for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
       wowner[k] = static_cast<uint32_t>(i);
       wm[k] = 1.0 / im;
     }
   }
+  // transposed index: for each grain, the entries across blocks where it is
+  // the partner, in increasing entry order
+  for (size_t i = 0; i < n; ++i) trow[i + 1] += trow[i];
+  tk.resize(trow[n]);
+  s_fill.assign(trow.begin(), trow.end() - 1);
+  for (uint32_t k = 0; k < col.size(); ++k)
+    if (!same_block(owner[k], col[k])) tk[s_fill[col[k]]++] = k;
+  fx.assign(col.size(), 0.0);
+  fy.assign(col.size(), 0.0);
+  tq.assign(col.size(), 0.0);
 }
 
 }  // namespace hopper

@@ -4,10 +4,14 @@
 // Pairs closer than (d_i + d_j)/2 + skin at the build are listed once, in the
 // row of the lower slot (a half list in CSR form); the list stays valid until
 // some grain has moved half the skin (or a wall grain, together with a grain,
-// the whole skin). The force phase writes one force per pair entry and the
-// gather phase sums, for each grain, its row and its column (the transposed
-// index) in a fixed order: no two threads write the same memory and the sums
-// do not depend on how the work was split.
+// the whole skin). The grains are taken in blocks of kBlock consecutive
+// slots, and a thread of the force phase owns whole blocks: the force of a
+// touching pair whose grains share a block is added to both grains at once,
+// in entry order; a pair across blocks adds its force to the row grain and
+// leaves it in the entry for the partner, whose gather phase subtracts its
+// column (the transposed index holds only these entries) in entry order and
+// clears the entries. So no two threads write the same memory and
+// every sum has the same order however the blocks are split.
 //
 // The spring δs of a contact is the same number seen from either grain (both
 // the tangent and the relative velocity change sign when i and j swap), so a
@@ -37,6 +41,12 @@ struct CellGrid {
 };
 
 struct NeighborList {
+  // blocks of grains: slots i and j share a block when i >> kBlockShift ==
+  // j >> kBlockShift
+  static constexpr unsigned kBlockShift = 8;
+  static constexpr size_t kBlock = size_t{1} << kBlockShift;
+  static bool same_block(uint32_t i, uint32_t j) { return ((i ^ j) >> kBlockShift) == 0; }
+
   // grain-grain pairs, CSR by the lower slot
   std::vector<uint32_t> row;     // n+1
   std::vector<uint32_t> col;     // partner slot (> row owner)
@@ -44,9 +54,12 @@ struct NeighborList {
   std::vector<double> m_eff;     // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
   std::vector<double> R;         // cm, d_i/2 + d_j/2 of each entry
   std::vector<double> ds;        // cm, tangential spring
-  std::vector<double> fx, fy;    // g cm/s², force on the row grain (the partner gets minus)
-  std::vector<double> tq;        // g cm/s² (times cm below): F_t of the pair, for torques
-  std::vector<uint32_t> trow;    // n+1: transposed index, entries where a grain is partner
+  // g cm/s²: force on the row grain of a touching pair across blocks (the
+  // partner gets minus), from the force phase to the partner's gather, which
+  // clears it: zero between steps, and always zero for pairs in a block
+  std::vector<double> fx, fy;
+  std::vector<double> tq;        // g cm/s² (times cm below): F_t of such a pair, for torques
+  std::vector<uint32_t> trow;    // n+1: transposed index, entries across blocks where a grain is partner
   std::vector<uint32_t> tk;      // pair entry index
   // grain-wall pairs, CSR by grain slot
   std::vector<uint32_t> wrow;    // n+1
@@ -97,8 +110,9 @@ struct NeighborList {
   void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id,
              ThreadPool* pool = nullptr);
   // owner, m_eff, R, wowner and wm from the rows and the grains in their
-  // slots (build and remove_slots call it; a list read from a checkpoint
-  // needs it)
+  // slots, the transposed index (trow, tk) from the rows, and the entries'
+  // forces cleared (build and remove_slots call it; a list read from a
+  // checkpoint needs it)
   void index_entries(const Grains& g);
 };
 

@@ -530,8 +530,8 @@ void Runner::fill(Snapshot& s) {
     s.walls.d[k] = static_cast<float>(w.d[k]);
   }
 
-  // contacts: the pair force projected on the line of centres; wall
-  // contacts from their elastic part (the list keeps no wall force)
+  // contacts: the pairs' normal force by the contact law at the present state;
+  // wall contacts from their elastic part (the list keeps no wall force)
   s.contacts.clear();
   if (opt_.contacts) {
     const NeighborList& L = sim.neighbors();
@@ -544,8 +544,7 @@ void Runner::fill(Snapshot& s) {
           double R = 0.5 * (g.d[i] + g.d[j]);
           double r2 = dx * dx + dy * dy;
           if (r2 >= R * R || r2 <= 0) continue;
-          double r = std::sqrt(r2);
-          double fn = -(L.fx[k] * dx + L.fy[k] * dy) / r;
+          const double fn = sim.pair_normal_force(k);
           s.contacts.push_back({static_cast<uint32_t>(i), j, static_cast<float>(std::max(0.0, fn)),
                                 false});
         }

@@ -186,8 +186,8 @@ void Simulation::init_common() {
   // accelerations of the initial state, so that the first half kick has them
   const size_t n = g_.size();
   row_tq_.resize(n);
-  pool_->parallel_for(n, [&](size_t b, size_t e) { compute_forces(b, e); });
-  pool_->parallel_for(n, [&](size_t b, size_t e) { gather_and_kick(b, e, 0.0); });
+  compute_forces(0, n);
+  gather_and_kick(0, n, 0.0);
 }
 
 // ---------------------------------------------------------------------------
@@ -517,9 +517,11 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   if (kRotation)
     for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
 
-  // the grain pairs of rows [begin, end): forces written per entry (the
-  // partner's gather reads them) and added to the row grain's sums, after
-  // its wall forces, in entry order
+  // the grain pairs of rows [begin, end), whole blocks of grains: each
+  // touching pair's force added to the row grain's sums, after its wall
+  // forces, in entry order, and subtracted from the partner's there too when
+  // it is of the same block; across blocks, left in the entry for the
+  // partner's gather
   const auto pair_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -535,15 +537,19 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     }
     contact_forces_batch(b, bR, bm, m, kRotation, c, s, fx, fy, ft);
     for (size_t q = 0; q < m; ++q) {
-      const uint32_t k = e[q], i = owner[k];
+      const uint32_t k = e[q], i = owner[k], j = col[k];
       pds[k] = s[q];
-      pfx[k] = fx[q];
-      pfy[k] = fy[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
-      if (kRotation) {
-        ptq[k] = ft[q];
-        rtq[i] += ft[q];
+      if (kRotation) rtq[i] += ft[q];
+      if (NeighborList::same_block(i, j)) {
+        ax[j] -= fx[q];
+        ay[j] -= fy[q];
+        if (kRotation) rtq[j] += ft[q];
+      } else {
+        pfx[k] = fx[q];
+        pfy[k] = fy[q];
+        if (kRotation) ptq[k] = ft[q];
       }
     }
   };
@@ -560,9 +566,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       es[t] = pds[k];
       t += !(dx * dx + dy * dy >= R * R);
     }
-    for (size_t q = 0; q < n; ++q) pds[k0 + q] = pfx[k0 + q] = pfy[k0 + q] = 0.0;
-    if (kRotation)
-      for (size_t q = 0; q < n; ++q) ptq[k0 + q] = 0.0;
+    for (size_t q = 0; q < n; ++q) pds[k0 + q] = 0.0;
     collect(t, pair_batch);
   }
   if (waiting > 0) pair_batch(0, waiting);
@@ -580,13 +584,13 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
 }
 
 void Simulation::gather_and_kick(size_t b, size_t e, double half) {
-  const NeighborList& L = nl_;
+  NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
   const uint32_t* __restrict tk = L.tk.data();
-  const double* __restrict pfx = L.fx.data();
-  const double* __restrict pfy = L.fy.data();
-  const double* __restrict ptq = L.tq.data();
+  double* __restrict pfx = L.fx.data();
+  double* __restrict pfy = L.fy.data();
+  double* __restrict ptq = L.tq.data();
   double* __restrict ax = g_.ax.data();
   double* __restrict ay = g_.ay.data();
   double* __restrict vx = g_.vx.data();
@@ -595,12 +599,14 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   const double gx = gx_, gy = gy_;
   uint32_t q = trow[b];
   for (size_t i = b; i < e; ++i) {
-    // the wall forces and the row's pair forces are already in ax, ay
+    // the wall forces and the pair forces of the grain's block are already
+    // in ax, ay; the entries across blocks are cleared for the next step
     double fx = ax[i], fy = ay[i];
     for (const uint32_t q_end = trow[i + 1]; q < q_end; ++q) {
       const uint32_t k = tk[q];
       fx -= pfx[k];
       fy -= pfy[k];
+      pfx[k] = pfy[k] = 0.0;
     }
     const double ai = gx + fx * inv_m[i], bi = gy + fy * inv_m[i];
     ax[i] = ai;
@@ -612,11 +618,28 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
     const double* __restrict rtq = row_tq_.data();
     for (size_t i = b; i < e; ++i) {
       double tq = rtq[i];
-      for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) tq += ptq[tk[q]];
+      for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
+        tq += ptq[tk[q]];
+        ptq[tk[q]] = 0.0;
+      }
       g_.alpha[i] = (0.5 * g_.d[i] * tq + g_.alpha[i]) * g_.inv_I[i];
       g_.omega[i] += half * g_.alpha[i];
     }
   }
+}
+
+double Simulation::pair_normal_force(size_t k) const {
+  const NeighborList& L = nl_;
+  const uint32_t i = L.owner[k], j = L.col[k];
+  const double dx = g_.x[j] - g_.x[i], dy = g_.y[j] - g_.y[i];
+  const double spin = p_.contact.rotation
+                          ? g_.omega[i] * (0.5 * g_.d[i]) + g_.omega[j] * (0.5 * g_.d[j])
+                          : 0.0;
+  double ds = L.ds[k], fx, fy, ft;
+  contact_force(dx, dy, g_.vx[i] - g_.vx[j], g_.vy[i] - g_.vy[j], L.R[k], L.m_eff[k], spin,
+                coeffs_of(p_).with_inverses(), ds, fx, fy, ft);
+  const double r = std::sqrt(dx * dx + dy * dy);
+  return r > 0.0 ? -(fx * dx + fy * dy) / r : 0.0;
 }
 
 // ---------------------------------------------------------------------------
@@ -643,9 +666,13 @@ void Simulation::step() {
   // gathered in a fixed order and the second half kick; on a team, a
   // barrier between the phases (every pair force is written before any
   // grain gathers them)
-  // thread t's grains on the team: the same range in every phase, so that
-  // each thread's grains stay in its core's caches from phase to phase
-  const auto first = [&](int t) { return n * static_cast<size_t>(t) / static_cast<size_t>(T); };
+  // thread t's grains on the team: whole blocks (NeighborList), the same
+  // range in every phase, so that each thread's grains stay in its core's
+  // caches from phase to phase
+  const size_t blocks = (n + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  const auto first = [&](int t) {
+    return std::min(n, blocks * static_cast<size_t>(t) / static_cast<size_t>(T) * NeighborList::kBlock);
+  };
   const auto forces_and_kick = [&](int t) {
     compute_forces(first(t), first(t + 1));
     pool_->barrier(t);

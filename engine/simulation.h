@@ -107,6 +107,10 @@ class Simulation {
   double elastic_energy_erg() const;     // ½Y ξ² + ½k_s δs² over the contacts
   double potential_energy_erg() const;   // m g y
   double max_overlap_cm() const;         // largest grain-grain or grain-wall overlap
+  // the normal force F_n of the pair in list entry k by the contact law at
+  // the present positions and velocities, g cm/s² (0 apart; the list keeps
+  // no per-pair forces between steps)
+  double pair_normal_force(size_t k) const;
   int64_t contact_count() const;
 
   // is the grain at (x, y) inside the container (or below the outlet, falling)?

@@ -224,7 +224,7 @@ TEST(Checkpoint, ContentThatBreaksInvariantsIsRefusedEvenWithAGoodChecksum) {
   };
   expect_refused(damaged("list.col", set_u32(1u << 30)), "grain out of range");
   expect_refused(damaged("list.wcol", set_u32(1u << 30)), "wall grain out of range");
-  expect_refused(damaged("list.tk", set_u32(UINT32_MAX - 1)), "transposed");
+  expect_refused(damaged("list.row", set_u32(1u << 30)), "row index is inconsistent");
   expect_refused(damaged("grains.x", set_f64(std::nan(""))), "not finite");
   expect_refused(damaged("grains.x", set_f64(1e300)), "far outside the neighbour grid");
   expect_refused(damaged("grains.d", set_f64(-0.1)), "not positive");
