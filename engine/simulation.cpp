@@ -536,21 +536,22 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       bm[q] = pm[e[q]];
     }
     contact_forces_batch(b, bR, bm, m, kRotation, c, s, fx, fy, ft);
+    // (without a branch: across blocks the partner's share goes to a sink,
+    // within a block the entry gets +0, which it holds already)
+    double sink_x = 0, sink_y = 0, sink_t = 0;
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
+      const bool same = NeighborList::same_block(i, j);
       pds[k] = s[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
       if (kRotation) rtq[i] += ft[q];
-      if (NeighborList::same_block(i, j)) {
-        ax[j] -= fx[q];
-        ay[j] -= fy[q];
-        if (kRotation) rtq[j] += ft[q];
-      } else {
-        pfx[k] = fx[q];
-        pfy[k] = fy[q];
-        if (kRotation) ptq[k] = ft[q];
-      }
+      *(same ? ax + j : &sink_x) -= fx[q];
+      *(same ? ay + j : &sink_y) -= fy[q];
+      if (kRotation) *(same ? rtq + j : &sink_t) += ft[q];
+      pfx[k] = same ? 0.0 : fx[q];
+      pfy[k] = same ? 0.0 : fy[q];
+      if (kRotation) ptq[k] = same ? 0.0 : ft[q];
     }
   };
   const size_t k_end = L.row[end];
