@@ -350,6 +350,12 @@ void NeighborList::index_entries(const Grains& g) {
   s_fill.assign(trow.begin(), trow.end() - 1);
   for (uint32_t k = 0; k < col.size(); ++k)
     if (!same_block(owner[k], col[k])) tk[s_fill[col[k]]++] = k;
+  block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
+  for (size_t j = 0; j < n; ++j)
+    if (trow[j] < trow[j + 1]) {
+      uint32_t& f = block_first_row[j >> kBlockShift];
+      f = std::min(f, owner[tk[trow[j]]]);
+    }
   fx.assign(col.size(), 0.0);
   fy.assign(col.size(), 0.0);
   tq.assign(col.size(), 0.0);

@@ -61,6 +61,10 @@ struct NeighborList {
   std::vector<double> tq;        // g cm/s² (times cm below): F_t of such a pair, for torques
   std::vector<uint32_t> trow;    // n+1: transposed index, entries across blocks where a grain is partner
   std::vector<uint32_t> tk;      // pair entry index
+  // per block of grains: the lowest row among its grains' column entries
+  // (UINT32_MAX: none), so that a thread can gather first the blocks whose
+  // columns come from its own rows only
+  std::vector<uint32_t> block_first_row;
   // grain-wall pairs, CSR by grain slot
   std::vector<uint32_t> wrow;    // n+1
   std::vector<uint32_t> wcol;    // wall grain index

@@ -674,10 +674,21 @@ void Simulation::step() {
   const auto first = [&](int t) {
     return std::min(n, blocks * static_cast<size_t>(t) / static_cast<size_t>(T) * NeighborList::kBlock);
   };
+  // (a thread's gather needs the forces of the threads before it only for
+  // the blocks whose columns hold their rows: it gathers the others first)
   const auto forces_and_kick = [&](int t) {
-    compute_forces(first(t), first(t + 1));
-    pool_->barrier(t);
-    gather_and_kick(first(t), first(t + 1), half);
+    const size_t b = first(t), e = first(t + 1);
+    compute_forces(b, e);
+    const uint32_t forces_done = pool_->arrive(t);
+    const auto gather_blocks = [&](bool own_rows_only) {
+      for (size_t i = b; i < e; i += NeighborList::kBlock) {
+        const bool own = nl_.block_first_row[i >> NeighborList::kBlockShift] >= b;
+        if (own == own_rows_only) gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half);
+      }
+    };
+    gather_blocks(true);
+    for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
+    gather_blocks(false);
   };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
   // the team or alone (set_adaptive_team): probes at the start of a period

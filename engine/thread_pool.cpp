@@ -65,13 +65,20 @@ void ThreadPool::barrier(int t) {
   if (size_ == 1) return;
   // each thread counts its own arrivals on its own line, and waits for the
   // others' counts to reach its own
+  const uint32_t e = arrive(t);
+  for (int u = 0; u < size_; ++u)
+    if (u != t) wait_at_least(lines_[u].arrived, e);
+}
+
+uint32_t ThreadPool::arrive(int t) {
   std::atomic<uint32_t>& mine = lines_[t].arrived;
   const uint32_t e = mine.load(std::memory_order_relaxed) + 1;
   mine.store(e, std::memory_order_release);
   mine.notify_all();
-  for (int u = 0; u < size_; ++u)
-    if (u != t) wait_at_least(lines_[u].arrived, e);
+  return e;
 }
+
+void ThreadPool::wait_for(int u, uint32_t e) const { wait_at_least(lines_[u].arrived, e); }
 
 void ThreadPool::worker(int t) {
   // the generation at construction, not at thread start: a run() may begin

@@ -39,6 +39,14 @@ class ThreadPool {
   // one run.
   void barrier(int t);
 
+  // A barrier in two halves, for a thread that needs only some of the
+  // others: arrive(t) marks that thread t has reached its next barrier and
+  // returns that barrier's number; wait_for(u, e) waits until thread u has
+  // reached barrier e. barrier(t) is arrive(t) and waiting for every other
+  // thread; every thread still arrives at every barrier.
+  uint32_t arrive(int t);
+  void wait_for(int u, uint32_t e) const;
+
   // Splits [0, n) into size() contiguous ranges and runs fn(begin, end) on each.
   template <class F>
   void parallel_for(size_t n, F&& fn) {

@@ -1,5 +1,6 @@
 // ThreadPool: every thread runs each job once, barriers order the phases
-// (what one thread writes before a barrier, every thread reads after it),
+// (what one thread writes before a barrier, every thread reads after it; a
+// thread that waits for some of the others reads what they wrote),
 // and the team survives many short runs and long idle gaps, as the step's
 // phases use it.
 #include <gtest/gtest.h>
@@ -44,6 +45,32 @@ TEST(ThreadPool, BarriersOrderThePhasesOfARun) {
         pool.barrier(t);
         for (size_t u = 0; u < T; ++u) s += b[u] == r ? 0 : 1;   // phase 3
         seen[me] = s;
+      });
+      for (int64_t s : seen) errors += s;
+    }
+    EXPECT_EQ(errors, 0) << threads << " threads";
+  }
+}
+
+TEST(ThreadPool, WaitForOrdersAThreadAfterTheOnesItNeeds) {
+  // the step's gather: thread t needs what the threads before it wrote
+  // before arriving, and nothing from the threads after it
+  for (int threads : {2, 3, 4}) {
+    ThreadPool pool(threads);
+    const size_t T = static_cast<size_t>(threads);
+    std::vector<int> a(T, 0);
+    std::vector<int64_t> seen(T, 0);
+    int64_t errors = 0;
+    for (int r = 1; r <= 2000; ++r) {
+      pool.run([&](int t) {
+        const size_t me = static_cast<size_t>(t);
+        a[me] = r;
+        const uint32_t e = pool.arrive(t);
+        for (int u = 0; u < t; ++u) pool.wait_for(u, e);
+        int64_t s = 0;
+        for (size_t u = 0; u < me; ++u) s += a[u] == r ? 0 : 1;
+        seen[me] = s;
+        pool.barrier(t);   // arrivals stay counted alike on every thread
       });
       for (int64_t s : seen) errors += s;
     }
