@@ -664,9 +664,9 @@ void Simulation::step() {
     return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
   };
   // forces from the half-step velocities, then each grain's pair forces
-  // gathered in a fixed order and the second half kick; on a team, a
-  // barrier between the phases (every pair force is written before any
-  // grain gathers them)
+  // across blocks gathered in a fixed order and the second half kick; on a
+  // team, a grain gathers only once the threads whose rows hold its column
+  // entries have written them
   // thread t's grains on the team: whole blocks (NeighborList), the same
   // range in every phase, so that each thread's grains stay in its core's
   // caches from phase to phase
