@@ -64,7 +64,15 @@ double container_height_cm(const Params& p) {
     double need = p.particles.fill_factor * dense_area_d0(p);
     double y = 0, area = 0, dy = 0.05;
     while (area < need) {
-      area += 2.0 * half_width_d0(p, p.hopper.theta_deg, W, y + 0.5 * dy) * dy;
+      const double half = half_width_d0(p, p.hopper.theta_deg, W, y + 0.5 * dy);
+      if (half >= 0.5 * W && need - area > 1e6 * W * dy) {
+        // above the wedge the container is a rectangle: a million steps and
+        // more of the same area (a narrow container for many grains) are
+        // taken at once
+        y += (need - area) / W;
+        break;
+      }
+      area += 2.0 * half * dy;
       y += dy;
     }
     // and tall enough that narrowing θ live to 10° keeps the wedge inside
