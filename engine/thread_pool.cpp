@@ -1,5 +1,13 @@
 #include "engine/thread_pool.h"
 
+#include <algorithm>
+#include <climits>
+#if defined(__linux__)
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define HOPPER_PAUSE() _mm_pause()
@@ -10,41 +18,85 @@
 namespace hopper {
 
 namespace {
-// a step's phases follow each other within microseconds while the engine
-// runs, and sleeping between them would cost more than the phase itself: so
-// spin a little, then yield the core (when there are more threads than cores
-// the thread being waited for needs it), and only then sleep
-constexpr int kSpinRounds = 256;
-constexpr int kYieldRounds = kSpinRounds + 64;
 
-// waits until a counter has reached `target` (it only grows, and is within
-// 2^31 of the target: the difference modulo 2^32 tells), spinning, yielding,
-// then sleeping on its changes
-void wait_at_least(const std::atomic<uint32_t>& a, uint32_t target) {
-  for (int round = 0;; ++round) {
-    const uint32_t v = a.load(std::memory_order_acquire);
-    if (static_cast<int32_t>(v - target) >= 0) return;
-    if (round < kSpinRounds) {
+// with more threads than cores (a thread being waited for may need the
+// waiter's core): pauses, then yields, before sleeping
+constexpr int kSpinRounds = 256;
+constexpr int kYieldRounds = 64;
+
+// the threads of every team of the process (the callers included), against
+// the cores: a waiter spins long only while each has a core
+std::atomic<int> g_team_threads{0};
+const int g_cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+bool reached(uint32_t v, uint32_t target) { return static_cast<int32_t>(v - target) >= 0; }
+
+#if defined(__linux__)
+static_assert(sizeof(std::atomic<uint32_t>) == sizeof(uint32_t) &&
+              std::atomic<uint32_t>::is_always_lock_free);
+// the futex is the counter's own word: a sleeper wakes when it changes
+void sleep_while(const std::atomic<uint32_t>& a, uint32_t v) {
+  syscall(SYS_futex, reinterpret_cast<const uint32_t*>(&a), FUTEX_WAIT_PRIVATE, v, nullptr,
+          nullptr, 0);
+}
+void wake_all(std::atomic<uint32_t>& a) {
+  syscall(SYS_futex, reinterpret_cast<uint32_t*>(&a), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr,
+          nullptr, 0);
+}
+#else
+void sleep_while(const std::atomic<uint32_t>& a, uint32_t v) { a.wait(v, std::memory_order_seq_cst); }
+void wake_all(std::atomic<uint32_t>& a) { a.notify_all(); }
+#endif
+}  // namespace
+
+void ThreadPool::wait_at_least(const std::atomic<uint32_t>& a, uint32_t target) const {
+  if (reached(a.load(std::memory_order_acquire), target)) return;
+  if (g_team_threads.load(std::memory_order_relaxed) <= g_cores) {
+    const auto t0 = std::chrono::steady_clock::now();
+    do {
+      for (int i = 0; i < 64; ++i) {
+        HOPPER_PAUSE();
+        if (reached(a.load(std::memory_order_acquire), target)) return;
+      }
+    } while (std::chrono::steady_clock::now() - t0 < kSpin);
+  } else {
+    for (int i = 0; i < kSpinRounds; ++i) {
       HOPPER_PAUSE();
-    } else if (round < kYieldRounds) {
+      if (reached(a.load(std::memory_order_acquire), target)) return;
+    }
+    for (int i = 0; i < kYieldRounds; ++i) {
       std::this_thread::yield();
-    } else {
-      a.wait(v, std::memory_order_acquire);
+      if (reached(a.load(std::memory_order_acquire), target)) return;
     }
   }
+  // asleep: counted first, so that a signal after the load below sees the
+  // count (both sequentially consistent) and wakes; a signal before it
+  // changed the word, which the futex checks before sleeping
+  sleepers_.fetch_add(1, std::memory_order_seq_cst);
+  for (;;) {
+    const uint32_t v = a.load(std::memory_order_seq_cst);
+    if (reached(v, target)) break;
+    sleep_while(a, v);
+  }
+  sleepers_.fetch_sub(1, std::memory_order_relaxed);
 }
-}  // namespace
+
+void ThreadPool::signal(std::atomic<uint32_t>& a, uint32_t v) {
+  a.store(v, std::memory_order_seq_cst);
+  if (sleepers_.load(std::memory_order_seq_cst) != 0) wake_all(a);
+}
 
 ThreadPool::ThreadPool(int threads)
     : size_(threads < 1 ? 1 : threads), lines_(new Line[static_cast<size_t>(size_)]) {
+  if (size_ > 1) g_team_threads.fetch_add(size_, std::memory_order_relaxed);
   for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
 }
 
 ThreadPool::~ThreadPool() {
   stop_.store(true, std::memory_order_release);
-  generation_.fetch_add(1, std::memory_order_acq_rel);
-  generation_.notify_all();
+  signal(generation_, generation_.load(std::memory_order_relaxed) + 1);
   for (auto& th : threads_) th.join();
+  if (size_ > 1) g_team_threads.fetch_sub(size_, std::memory_order_relaxed);
 }
 
 void ThreadPool::run(const std::function<void(int)>& fn) {
@@ -55,8 +107,7 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
   job_ = &fn;
   // only this thread writes the generation: a store, not a read-modify-write
   const uint32_t g = generation_.load(std::memory_order_relaxed) + 1;
-  generation_.store(g, std::memory_order_release);
-  generation_.notify_all();
+  signal(generation_, g);
   fn(0);
   for (int t = 1; t < size_; ++t) wait_at_least(lines_[t].done, g);
 }
@@ -73,8 +124,7 @@ void ThreadPool::barrier(int t) {
 uint32_t ThreadPool::arrive(int t) {
   std::atomic<uint32_t>& mine = lines_[t].arrived;
   const uint32_t e = mine.load(std::memory_order_relaxed) + 1;
-  mine.store(e, std::memory_order_release);
-  mine.notify_all();
+  signal(mine, e);
   return e;
 }
 
@@ -89,8 +139,7 @@ void ThreadPool::worker(int t) {
     seen = generation_.load(std::memory_order_acquire);
     if (stop_.load(std::memory_order_acquire)) return;
     (*job_)(t);
-    lines_[t].done.store(seen, std::memory_order_release);
-    lines_[t].done.notify_all();
+    signal(lines_[t].done, seen);
   }
 }
 

@@ -1,17 +1,24 @@
 // ThreadPool: a fixed team of worker threads that run one function together.
 //
 // The engine's step is a few short phases (a few microseconds each for a
-// small hopper), so the workers spin briefly before they sleep (C++20
-// atomic wait), instead of a condition variable per phase; and every
+// small hopper), so a waiting thread spins before it sleeps (a futex on the
+// counter it waits for), instead of a condition variable per phase: while
+// the teams of the process have a core a thread, for up to kSpin (the
+// steps of a run follow each other within that, and a sleep and a wake-up
+// cost more than a step), with more threads than cores briefly, yielding
+// the core. Every
 // signal between threads is a store to a cache line of the signalling
 // thread's own, which the others only read, so that a wake, a barrier or a
-// join costs about one transfer of a line between cores. Work is split by
+// join costs about one transfer of a line between cores; it makes a system
+// call only when a thread of this pool is asleep (the pool counts its
+// sleepers). Work is split by
 // the caller into ranges of particles; every output element is written by
 // exactly one thread and every reduction is done over fixed blocks in a
 // fixed order, so results do not depend on the thread count.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -47,6 +54,11 @@ class ThreadPool {
   uint32_t arrive(int t);
   void wait_for(int u, uint32_t e) const;
 
+  // how long a waiting thread spins before it sleeps, while the teams of
+  // the process have a core a thread (with more threads than cores it spins
+  // 256 pauses, then yields 64 times)
+  static constexpr std::chrono::microseconds kSpin{200};
+
   // Splits [0, n) into size() contiguous ranges and runs fn(begin, end) on each.
   template <class F>
   void parallel_for(size_t n, F&& fn) {
@@ -63,10 +75,14 @@ class ThreadPool {
 
  private:
   void worker(int t);
+  // waits until the counter a has reached target (wrapping difference)
+  void wait_at_least(const std::atomic<uint32_t>& a, uint32_t target) const;
+  // stores v in a and wakes the threads asleep on it, if any are asleep
+  void signal(std::atomic<uint32_t>& a, uint32_t v);
 
   // one cache line a thread: what it signals to the others
-  // (32-bit counters, compared by their wrapping difference: waiting on a
-  // 32-bit atomic is a futex on the counter itself, with no shared state)
+  // (32-bit counters, compared by their wrapping difference; a sleeping
+  // waiter is a futex on the counter itself)
   struct alignas(64) Line {
     std::atomic<uint32_t> done{0};      // the last run it finished (workers)
     std::atomic<uint32_t> arrived{0};   // the barriers it has reached, counted over all runs
@@ -78,6 +94,9 @@ class ThreadPool {
   alignas(64) std::atomic<uint32_t> generation_{0};   // the runs begun (the caller's line)
   std::atomic<bool> stop_{false};
   std::unique_ptr<Line[]> lines_;
+  // the threads asleep in wait_at_least (its own line: written only by a
+  // thread that goes to sleep or wakes up, read by every signal)
+  alignas(64) mutable std::atomic<uint32_t> sleepers_{0};
 };
 
 }  // namespace hopper

@@ -5,6 +5,7 @@
 // phases use it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -92,6 +93,37 @@ TEST(ThreadPool, WakesAfterSleepingAndParallelForCoversTheRange) {
     for (size_t i = b; i < e; ++i) ++hit[i];
   });
   for (size_t i = 0; i < hit.size(); ++i) ASSERT_EQ(hit[i], 1) << i;
+}
+
+TEST(ThreadPool, TeamsSideBySideWithSleepersAndMoreThreadsThanCores) {
+  // one team left asleep while others run short jobs with barriers: the
+  // sleeper must not miss its wake-up, nor the others theirs; the teams
+  // together have more threads than this machine has cores (the short spin)
+  ThreadPool idle(2);
+  idle.run([](int) {});
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));   // its worker asleep
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> callers;
+  std::vector<int> sums(2, 0);
+  for (int c = 0; c < 2; ++c)
+    callers.emplace_back([&, c] {
+      ThreadPool team(cores + 1);
+      std::vector<int> part(static_cast<size_t>(team.size()), 0);
+      for (int r = 0; r < 300; ++r)
+        team.run([&](int t) {
+          part[static_cast<size_t>(t)] += 1;
+          team.barrier(t);
+          if (t == 0)
+            for (int u = 1; u < team.size(); ++u) part[0] += part[static_cast<size_t>(u)] - r - 1;
+        });
+      sums[static_cast<size_t>(c)] = part[0];
+    });
+  for (auto& th : callers) th.join();
+  EXPECT_EQ(sums[0], 300);
+  EXPECT_EQ(sums[1], 300);
+  std::atomic<int> woke{0};
+  idle.run([&](int) { woke.fetch_add(1); });
+  EXPECT_EQ(woke.load(), 2);
 }
 
 }  // namespace
