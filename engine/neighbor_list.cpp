@@ -65,7 +65,7 @@ void NeighborList::bin(const Grains& g) {
 }
 
 void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t max_id,
-                         ThreadPool* pool) {
+                         bool springs_by_slot, ThreadPool* pool) {
   const size_t n = g.size();
   const int nx = grid.nx, ny = grid.ny;
   bin(g);
@@ -86,8 +86,6 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
 
   // saved springs staged by the new slot of the lower grain
   auto& slot_of_id = s_slot_of_id;
-  slot_of_id.assign(static_cast<size_t>(max_id) + 1, UINT32_MAX);
-  for (size_t i = 0; i < n; ++i) slot_of_id[g.id[i]] = static_cast<uint32_t>(i);
   auto stage = [&](const std::vector<Saved>& saved, bool walls, std::vector<uint32_t>& srow,
                    std::vector<Staged>& staged) {
     srow.assign(n + 1, 0);
@@ -110,8 +108,27 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     s_fill.assign(srow.begin(), srow.end() - 1);
     for (auto& t : s_tmp) staged[s_fill[t.first]++] = t.second;
   };
-  stage(saved_pairs, false, s_stage_row, s_staged);
-  stage(saved_walls, true, s_wstage_row, s_wstaged);
+  // the list as it is: its springs, by slot, or (its slots no longer the
+  // grains') the saved ones, by ids; the new list goes into the room of the
+  // one before
+  springs_by_slot = springs_by_slot && row.size() == n + 1 && wrow.size() == n + 1;
+  row.swap(s_old_row);
+  col.swap(s_old_col);
+  ds.swap(s_old_ds);
+  wrow.swap(s_old_wrow);
+  wcol.swap(s_old_wcol);
+  wds.swap(s_old_wds);
+  if (springs_by_slot) {
+    s_stage_row.assign(n + 1, 0);
+    s_wstage_row.assign(n + 1, 0);
+    s_staged.clear();
+    s_wstaged.clear();
+  } else {
+    slot_of_id.assign(static_cast<size_t>(max_id) + 1, UINT32_MAX);
+    for (size_t i = 0; i < n; ++i) slot_of_id[g.id[i]] = static_cast<uint32_t>(i);
+    stage(saved_pairs, false, s_stage_row, s_staged);
+    stage(saved_walls, true, s_wstage_row, s_wstaged);
+  }
   const auto& stage_row = s_stage_row;
   const auto& staged = s_staged;
   const auto& wstage_row = s_wstage_row;
@@ -138,10 +155,24 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   // a row found: kept in slot order (the force sums then follow the memory
   // order), each entry's spring restored from the staged ones of its grain,
   // matched by the partner's stable id (key)
-  auto sort_and_restore = [](std::vector<uint32_t>& cols, std::vector<double>& dss,
-                             size_t first, uint32_t s0, uint32_t s1,
-                             const std::vector<Staged>& staged_of, auto key) {
+  // (by slot: the old row, in increasing partner order as every row, merged
+  // with the new one; a spring of zero is restored as +0, as by ids, where
+  // only the springs that are not zero are saved)
+  auto sort_and_restore = [springs_by_slot](std::vector<uint32_t>& cols, std::vector<double>& dss,
+                                            size_t first, uint32_t s0, uint32_t s1,
+                                            const std::vector<Staged>& staged_of, auto key,
+                                            const uint32_t* ocol, const double* ods, uint32_t o0,
+                                            uint32_t o1) {
     insertion_sort(cols.data() + first, cols.data() + cols.size());
+    if (springs_by_slot) {
+      uint32_t q = o0;
+      for (size_t k = first; k < cols.size(); ++k) {
+        while (q < o1 && ocol[q] < cols[k]) ++q;
+        const double sp = q < o1 && ocol[q] == cols[k] ? ods[q] : 0.0;
+        dss.push_back(sp != 0.0 ? sp : 0.0);
+      }
+      return;
+    }
     for (size_t k = first; k < cols.size(); ++k) {
       double sp = 0;
       const uint32_t id = key(cols[k]);
@@ -150,6 +181,12 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       dss.push_back(sp);
     }
   };
+  const uint32_t* orow = springs_by_slot ? s_old_row.data() : nullptr;
+  const uint32_t* ocol = s_old_col.data();
+  const double* ods = s_old_ds.data();
+  const uint32_t* owrow = springs_by_slot ? s_old_wrow.data() : nullptr;
+  const uint32_t* owcol = s_old_wcol.data();
+  const double* owds = s_old_wds.data();
   auto scan = [&](size_t b, size_t e, RowPart& P) {
     P.col.clear();
     P.ds.clear();
@@ -206,7 +243,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       }
       P.col.resize(first + t);
       sort_and_restore(P.col, P.ds, first, stage_row[i], stage_row[i + 1], staged,
-                       [](uint32_t j) { return j; });
+                       [](uint32_t j) { return j; }, ocol, ods, orow ? orow[i] : 0,
+                       orow ? orow[i + 1] : 0);
       row[i + 1] = static_cast<uint32_t>(t);
 
       const size_t wfirst = P.wcol.size();
@@ -227,7 +265,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
         P.wcol.resize(wfirst + wt);
       }
       sort_and_restore(P.wcol, P.wds, wfirst, wstage_row[i], wstage_row[i + 1], wstaged,
-                       [&](uint32_t k) { return w.id[k]; });
+                       [&](uint32_t k) { return w.id[k]; }, owcol, owds, owrow ? owrow[i] : 0,
+                       owrow ? owrow[i + 1] : 0);
       wrow[i + 1] = static_cast<uint32_t>(wt);
     }
   };

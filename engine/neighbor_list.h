@@ -101,6 +101,10 @@ struct NeighborList {
     std::vector<double> wds;
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
+  // the list before a build (its springs carried over by slot), and the
+  // arrays of the one before it, whose room the build reuses
+  std::vector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;
+  std::vector<double> s_old_ds, s_old_wds;
 
   // Stores the springs of the current contacts by grain id and wall id.
   void save_history(const Grains& g, const WallGrains& w);
@@ -109,9 +113,12 @@ struct NeighborList {
   // Sorts grains into cells and fills `order` (slots in cell order).
   void bin(const Grains& g);
   // Builds both lists for the grains in their current slots, restoring the
-  // saved springs; records x_ref, y_ref.
+  // springs: with springs_by_slot, those of the list itself (still in the
+  // grains' slots and the walls' indices, as it was built or compacted), by
+  // merging each new row with the old one; otherwise the saved ones, by ids.
+  // Records x_ref, y_ref.
   // With a pool, the rows are found on its threads (the same list).
-  void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id,
+  void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id, bool springs_by_slot,
              ThreadPool* pool = nullptr);
   // owner, m_eff, R, wowner and wm from the rows and the grains in their
   // slots, the transposed index (trow, tk) from the rows, and the entries'

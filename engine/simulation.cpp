@@ -379,13 +379,17 @@ void Simulation::invalidate() {
 }
 
 void Simulation::rebuild() {
-  if (!history_saved_) nl_.save_history(g_, w_);
-  if (++rebuilds_since_sort_ >= kSortEvery) {
+  // the springs go over by slot while the list is in the grains' slots and
+  // the walls' indices (nothing was invalidated, no sort now), else by ids
+  const bool sort = ++rebuilds_since_sort_ >= kSortEvery;
+  const bool by_slot = !history_saved_ && !sort;
+  if (!history_saved_ && !by_slot) nl_.save_history(g_, w_);
+  if (sort) {
     rebuilds_since_sort_ = 0;
     nl_.bin(g_);
     permute(nl_.order);
   }
-  nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1),
+  nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1), by_slot,
             team_now_ ? pool_.get() : nullptr);
   wall_disp_ = 0;
   need_rebuild_ = false;

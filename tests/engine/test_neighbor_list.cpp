@@ -1,0 +1,132 @@
+// NeighborList: a rebuild carries every spring over, whether by slot (the
+// list still in the grains' slots) or by the saved ids, to the same bits;
+// with a team the rows are the same.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include "engine/fill.h"
+#include "engine/hopper_walls.h"
+#include "engine/neighbor_list.h"
+#include "engine/rng.h"
+#include "engine/state.h"
+#include "engine/thread_pool.h"
+
+namespace hopper {
+namespace {
+
+constexpr double kSkin = 0.04;   // cm
+constexpr size_t kSide = 24;     // grains a side of the square pile
+
+// a square pile of grains 0.1 cm across, a little jostled, in random slots,
+// above a floor of wall grains
+void pile(Grains& g, WallGrains& w, uint64_t seed) {
+  resize_grains(g, kSide * kSide);
+  Rng rng(seed, 1);
+  for (size_t i = 0; i < g.size(); ++i) {
+    const double d = 0.1 * rng.uniform(0.9, 1.1);
+    g.x[i] = 0.1 * static_cast<double>(i % kSide) + rng.uniform(-0.01, 0.01);
+    g.y[i] = 0.1 + 0.1 * static_cast<double>(i / kSide) + rng.uniform(-0.01, 0.01);
+    g.d[i] = d;
+    g.m[i] = 2.0 * d * d * d;
+    g.inv_m[i] = 1.0 / g.m[i];
+    g.id[i] = static_cast<uint32_t>(i);
+  }
+  w.clear();
+  for (size_t k = 0; k < 2 * kSide; ++k) {
+    w.x.push_back(0.05 * static_cast<double>(k));
+    w.y.push_back(0.02);
+    w.d.push_back(0.05);
+    w.id.push_back(static_cast<uint32_t>(k));
+  }
+}
+
+NeighborList fresh_list() {
+  NeighborList L;
+  L.set_grid(-0.2, 0.1 * kSide + 0.2, -0.2, 0.1 * kSide + 0.4, 0.11 + kSkin);
+  return L;
+}
+
+// every spring of both lists given a value: some not zero, some +0, some -0
+void give_springs(NeighborList& L, uint64_t seed) {
+  Rng rng(seed, 2);
+  for (double& s : L.ds) {
+    const double u = rng.uniform(0.0, 1.0);
+    s = u < 0.2 ? 0.0 : u < 0.3 ? -0.0 : rng.uniform(-1e-3, 1e-3);
+  }
+  for (double& s : L.wds) {
+    const double u = rng.uniform(0.0, 1.0);
+    s = u < 0.2 ? 0.0 : u < 0.3 ? -0.0 : rng.uniform(-1e-3, 1e-3);
+  }
+}
+
+template <class T>
+void expect_same_bits(const std::vector<T>& a, const std::vector<T>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if constexpr (std::is_floating_point_v<T>) {
+      ASSERT_EQ(std::signbit(a[k]), std::signbit(b[k])) << what << " " << k;
+    }
+    ASSERT_EQ(a[k], b[k]) << what << " " << k;
+  }
+}
+
+TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
+  Grains g;
+  WallGrains w;
+  pile(g, w, 7);
+  NeighborList L = fresh_list();
+  const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
+  L.build(g, w, kSkin, max_id, false, nullptr);
+  ASSERT_GT(L.col.size(), g.size());       // a pile: every grain has partners
+  ASSERT_GT(L.wcol.size(), kSide / 2);     // the bottom row touches the floor
+  give_springs(L, 11);
+  size_t carried = 0;
+  for (double s : L.ds) carried += s != 0.0;
+  ASSERT_GT(carried, L.ds.size() / 2);
+
+  // the grains move by up to a skin, so that pairs leave and join the list
+  Rng rng(13, 3);
+  for (size_t i = 0; i < g.size(); ++i) {
+    g.x[i] += rng.uniform(-kSkin, kSkin);
+    g.y[i] += rng.uniform(-kSkin, kSkin);
+  }
+  NeighborList by_ids = L;
+  by_ids.save_history(g, w);
+  by_ids.build(g, w, kSkin, max_id, false, nullptr);
+  NeighborList by_slot = L;
+  by_slot.build(g, w, kSkin, max_id, true, nullptr);
+  ThreadPool pool(2);
+  NeighborList by_slot_team = L;
+  by_slot_team.build(g, w, kSkin, max_id, true, &pool);
+
+  for (const NeighborList* M : {&by_slot, &by_slot_team}) {
+    expect_same_bits(M->row, by_ids.row, "row");
+    expect_same_bits(M->col, by_ids.col, "col");
+    expect_same_bits(M->ds, by_ids.ds, "ds");
+    expect_same_bits(M->wrow, by_ids.wrow, "wrow");
+    expect_same_bits(M->wcol, by_ids.wcol, "wcol");
+    expect_same_bits(M->wds, by_ids.wds, "wds");
+  }
+  // the move kept most pairs, and their springs came over
+  size_t kept = 0;
+  for (double s : by_slot.ds) kept += s != 0.0;
+  EXPECT_GT(kept, carried / 2);
+  EXPECT_LT(kept, carried);   // some pairs left the list
+
+  // a second build by slot from a list built by slot, and an empty old list
+  // (no list before: nothing to carry) are handled too
+  NeighborList again = by_slot;
+  again.build(g, w, kSkin, max_id, true, nullptr);
+  expect_same_bits(again.ds, by_slot.ds, "ds, built again");
+  NeighborList none = fresh_list();
+  none.build(g, w, kSkin, max_id, true, nullptr);
+  for (double s : none.ds) ASSERT_EQ(s, 0.0);
+  expect_same_bits(none.col, by_slot.col, "col, no list before");
+}
+
+}  // namespace
+}  // namespace hopper
