@@ -468,15 +468,15 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     waiting -= done;
   };
 
-  // wall contacts first: the wall grain has infinite mass, m_eff = m_i;
+  // Block by block (a block's sums start at +0 and take only its own
+  // grains' walls and pairs: zeroed as they are reached, they are still in
+  // the cache when the forces come in), the wall contacts first: the wall
+  // grain has infinite mass, m_eff = m_i;
   // their forces go straight to the grain, summed in entry order (ax, ay
   // hold the grain's force, alpha its wall torque, rtq the F_t of its row,
   // until the gather phase adds the column and turns them into
   // accelerations; the pairs apart add nothing: each sum begins at +0.0,
   // which adding ±0.0 leaves as it is)
-  for (size_t i = begin; i < end; ++i) ax[i] = ay[i] = alpha[i] = 0.0;
-  if (kRotation)
-    for (size_t i = begin; i < end; ++i) rtq[i] = 0.0;
   const auto wall_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -500,32 +500,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       if (kRotation) alpha[i] += ft[q];
     }
   };
-  const size_t w_end = L.wrow[end];
-  for (size_t k0 = L.wrow[begin]; k0 < w_end; k0 += kChunk) {
-    const size_t n = std::min(kChunk, w_end - k0);
-    uint32_t* __restrict e = sel + waiting;
-    double* __restrict es = sds + waiting;
-    size_t t = 0;
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t k = static_cast<uint32_t>(k0 + q), i = wowner[k], w = wcol[k];
-      const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = 0.5 * d[i] + 0.5 * wd[w];
-      e[t] = k;
-      es[t] = wds[k];
-      t += !(dx * dx + dy * dy >= R * R);
-    }
-    for (size_t q = 0; q < n; ++q) wds[k0 + q] = 0.0;
-    collect(t, wall_batch);
-  }
-  if (waiting > 0) wall_batch(0, waiting);
-  waiting = 0;
-  if (kRotation)
-    for (size_t i = begin; i < end; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
-
-  // the grain pairs of rows [begin, end), whole blocks of grains: each
-  // touching pair's force added to the row grain's sums, after its wall
-  // forces, in entry order, and subtracted from the partner's there too when
-  // it is of the same block; across blocks, left in the entry for the
-  // partner's gather
+  // then the grain pairs of the block's rows: each touching pair's force
+  // added to the row grain's sums, after its wall forces, in entry order,
+  // and subtracted from the partner's there too when it is of the same
+  // block; across blocks, left in the entry for the partner's gather
   const auto pair_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -558,23 +536,51 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       if (kRotation) ptq[k] = same ? 0.0 : ft[q];
     }
   };
-  const size_t k_end = L.row[end];
-  for (size_t k0 = L.row[begin]; k0 < k_end; k0 += kChunk) {
-    const size_t n = std::min(kChunk, k_end - k0);
-    uint32_t* __restrict e = sel + waiting;
-    double* __restrict es = sds + waiting;
-    size_t t = 0;
-    for (size_t q = 0; q < n; ++q) {
-      const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
-      const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k];
-      e[t] = k;
-      es[t] = pds[k];
-      t += !(dx * dx + dy * dy >= R * R);
+  for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
+    const size_t be = std::min(end, bb + NeighborList::kBlock);
+    for (size_t i = bb; i < be; ++i) ax[i] = ay[i] = 0.0;
+    if (kRotation)
+      for (size_t i = bb; i < be; ++i) alpha[i] = rtq[i] = 0.0;
+    const size_t w_end = L.wrow[be];
+    for (size_t k0 = L.wrow[bb]; k0 < w_end; k0 += kChunk) {
+      const size_t n = std::min(kChunk, w_end - k0);
+      uint32_t* __restrict e = sel + waiting;
+      double* __restrict es = sds + waiting;
+      size_t t = 0;
+      for (size_t q = 0; q < n; ++q) {
+        const uint32_t k = static_cast<uint32_t>(k0 + q), i = wowner[k], w = wcol[k];
+        const double dx = wx[w] - x[i], dy = wy[w] - y[i], R = 0.5 * d[i] + 0.5 * wd[w];
+        e[t] = k;
+        es[t] = wds[k];
+        t += !(dx * dx + dy * dy >= R * R);
+      }
+      for (size_t q = 0; q < n; ++q) wds[k0 + q] = 0.0;
+      collect(t, wall_batch);
     }
-    for (size_t q = 0; q < n; ++q) pds[k0 + q] = 0.0;
-    collect(t, pair_batch);
+    if (waiting > 0) wall_batch(0, waiting);
+    waiting = 0;
+    if (kRotation)
+      for (size_t i = bb; i < be; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
+
+    const size_t k_end = L.row[be];
+    for (size_t k0 = L.row[bb]; k0 < k_end; k0 += kChunk) {
+      const size_t n = std::min(kChunk, k_end - k0);
+      uint32_t* __restrict e = sel + waiting;
+      double* __restrict es = sds + waiting;
+      size_t t = 0;
+      for (size_t q = 0; q < n; ++q) {
+        const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
+        const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k];
+        e[t] = k;
+        es[t] = pds[k];
+        t += !(dx * dx + dy * dy >= R * R);
+      }
+      for (size_t q = 0; q < n; ++q) pds[k0 + q] = 0.0;
+      collect(t, pair_batch);
+    }
+    if (waiting > 0) pair_batch(0, waiting);
+    waiting = 0;
   }
-  if (waiting > 0) pair_batch(0, waiting);
 }
 
 double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
@@ -655,6 +661,14 @@ void Simulation::step() {
   const double half = 0.5 * p_.run.dt_s;
 
   advance_walls();
+  // without rotation the force phase leaves alpha alone: zero, once rotation
+  // is off (and at the first step)
+  if (p_.contact.rotation) {
+    alpha_stale_ = true;
+  } else if (alpha_stale_) {
+    std::fill(g_.alpha.begin(), g_.alpha.end(), 0.0);
+    alpha_stale_ = false;
+  }
 
   // half kick and drift; the largest move since the list was built decides
   // whether the list is rebuilt before the forces

@@ -166,6 +166,7 @@ class Simulation {
   bool need_rebuild_ = true;
   bool history_saved_ = false;
   bool walls_moving_ = false;
+  bool alpha_stale_ = true;         // alpha may hold torques of a step with rotation
   double wall_disp_ = 0;            // cm, wall motion since the last build
   double skin_ = 0;                 // cm
   int64_t steps_ = 0, total_ = 0, removed_ = 0, passed_ = 0, reinserted_ = 0;
