@@ -222,23 +222,18 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       P.col.resize(first + cand);
       uint32_t* __restrict out = P.col.data() + first;
       size_t t = 0;
+      // the cells x0..x1 of a row of cells are one range of cell_items:
+      // every grain of the three ranges tested without a branch, those
+      // above slot i and within reach taken
       for (int yy = y0; yy <= y1; ++yy) {
-        for (int xx = x0; xx <= x1; ++xx) {
-          const size_t c = static_cast<size_t>(yy) * nx + xx;
-          // a cell's grains are in increasing slot order (the binning is a
-          // stable counting sort), and slots follow the cells (re-sorted
-          // every few builds): skip the grains at or below i at once
-          uint32_t q = cs[c];
-          const uint32_t q_end = cs[c + 1];
-          if (q == q_end || ci[q_end - 1] <= i) continue;
-          while (ci[q] <= i) ++q;
-          for (; q < q_end; ++q) {
-            const uint32_t j = ci[q];
-            const double dx = gx[j] - xi, dy = gy[j] - yi;
-            const double cut = ri + 0.5 * gd[j] + sk;
-            out[t] = j;
-            t += dx * dx + dy * dy < cut * cut;
-          }
+        const size_t c0 = static_cast<size_t>(yy) * nx;
+        const uint32_t q_end = cs[c0 + x1 + 1];
+        for (uint32_t q = cs[c0 + x0]; q < q_end; ++q) {
+          const uint32_t j = ci[q];
+          const double dx = gx[j] - xi, dy = gy[j] - yi;
+          const double cut = ri + 0.5 * gd[j] + sk;
+          out[t] = j;
+          t += (j > i) & (dx * dx + dy * dy < cut * cut);
         }
       }
       P.col.resize(first + t);
