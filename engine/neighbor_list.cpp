@@ -118,9 +118,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   wrow.swap(s_old_wrow);
   wcol.swap(s_old_wcol);
   wds.swap(s_old_wds);
+  // (by slot, nothing is staged: the staged ranges below are empty)
   if (springs_by_slot) {
-    s_stage_row.assign(n + 1, 0);
-    s_wstage_row.assign(n + 1, 0);
     s_staged.clear();
     s_wstaged.clear();
   } else {
@@ -237,8 +236,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
         }
       }
       P.col.resize(first + t);
-      sort_and_restore(P.col, P.ds, first, stage_row[i], stage_row[i + 1], staged,
-                       [](uint32_t j) { return j; }, ocol, ods, orow ? orow[i] : 0,
+      sort_and_restore(P.col, P.ds, first, orow ? 0 : stage_row[i], orow ? 0 : stage_row[i + 1],
+                       staged, [](uint32_t j) { return j; }, ocol, ods, orow ? orow[i] : 0,
                        orow ? orow[i + 1] : 0);
       row[i + 1] = static_cast<uint32_t>(t);
 
@@ -259,9 +258,9 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
         }
         P.wcol.resize(wfirst + wt);
       }
-      sort_and_restore(P.wcol, P.wds, wfirst, wstage_row[i], wstage_row[i + 1], wstaged,
-                       [&](uint32_t k) { return w.id[k]; }, owcol, owds, owrow ? owrow[i] : 0,
-                       owrow ? owrow[i + 1] : 0);
+      sort_and_restore(P.wcol, P.wds, wfirst, owrow ? 0 : wstage_row[i],
+                       owrow ? 0 : wstage_row[i + 1], wstaged, [&](uint32_t k) { return w.id[k]; },
+                       owcol, owds, owrow ? owrow[i] : 0, owrow ? owrow[i + 1] : 0);
       wrow[i + 1] = static_cast<uint32_t>(wt);
     }
   };

@@ -383,7 +383,7 @@ void Simulation::rebuild() {
   // the walls' indices (nothing was invalidated, no sort now), else by ids
   const bool sort = ++rebuilds_since_sort_ >= kSortEvery;
   const bool by_slot = !history_saved_ && !sort;
-  if (!history_saved_ && !by_slot) nl_.save_history(g_, w_);
+  if (!history_saved_ && sort) nl_.save_history(g_, w_);   // a sort moves the slots
   if (sort) {
     rebuilds_since_sort_ = 0;
     nl_.bin(g_);

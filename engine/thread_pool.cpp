@@ -1,7 +1,6 @@
 #include "engine/thread_pool.h"
 
 #include <algorithm>
-#include <climits>
 #if defined(__linux__)
 #include <linux/futex.h>
 #include <sys/syscall.h>

@@ -3,18 +3,17 @@
 // The engine's step is a few short phases (a few microseconds each for a
 // small hopper), so a waiting thread spins before it sleeps (a futex on the
 // counter it waits for), instead of a condition variable per phase: while
-// the teams of the process have a core a thread, for up to kSpin (the
-// steps of a run follow each other within that, and a sleep and a wake-up
-// cost more than a step), with more threads than cores briefly, yielding
-// the core. Every
-// signal between threads is a store to a cache line of the signalling
-// thread's own, which the others only read, so that a wake, a barrier or a
-// join costs about one transfer of a line between cores; it makes a system
-// call only when a thread of this pool is asleep (the pool counts its
-// sleepers). Work is split by
-// the caller into ranges of particles; every output element is written by
-// exactly one thread and every reduction is done over fixed blocks in a
-// fixed order, so results do not depend on the thread count.
+// the teams of the process have a core a thread, for up to kSpin (the steps
+// of a run follow each other within that, and a sleep and a wake-up cost
+// more than a step), with more threads than cores briefly, yielding the
+// core. Every signal between threads is a store to a cache line of the
+// signalling thread's own, which the others only read, so that a wake, a
+// barrier or a join costs about one transfer of a line between cores; it
+// makes a system call only when a thread of this pool is asleep (the pool
+// counts its sleepers). Work is split by the caller into ranges of
+// particles; every output element is written by exactly one thread and every
+// reduction is done over fixed blocks in a fixed order, so results do not
+// depend on the thread count.
 #pragma once
 
 #include <atomic>
