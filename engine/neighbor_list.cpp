@@ -61,7 +61,17 @@ void NeighborList::bin(const Grains& g) {
   cell_items.resize(n);
   s_fill.assign(cell_start.begin(), cell_start.end() - 1);
   for (size_t i = 0; i < n; ++i) cell_items[s_fill[cell_of[i]]++] = static_cast<uint32_t>(i);
-  order = cell_items;
+  order.resize(n);
+  size_t out = 0;
+  const int nx = grid.nx, ny = grid.ny;
+  for (int ty = 0; ty < ny; ty += kTile)
+    for (int tx = 0; tx < nx; tx += kTile)
+      for (int cy = ty; cy < std::min(ny, ty + kTile); ++cy) {
+        const size_t c0 = static_cast<size_t>(cy) * static_cast<size_t>(nx);
+        const uint32_t q1 = cell_start[c0 + static_cast<size_t>(std::min(nx, tx + kTile))];
+        for (uint32_t q = cell_start[c0 + static_cast<size_t>(tx)]; q < q1; ++q)
+          order[out++] = cell_items[q];
+      }
 }
 
 void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t max_id,

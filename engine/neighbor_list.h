@@ -75,7 +75,7 @@ struct NeighborList {
   CellGrid grid;
   std::vector<uint32_t> cell_start, cell_items;   // grains by cell (scratch)
   std::vector<uint32_t> wcell_start, wcell_items; // wall grains by cell
-  std::vector<uint32_t> order;                    // slots sorted by cell (after build)
+  std::vector<uint32_t> order;                    // slots in tile order (bin)
   int64_t builds = 0;
 
   // saved contacts, by stable ids
@@ -110,7 +110,13 @@ struct NeighborList {
   void save_history(const Grains& g, const WallGrains& w);
   // Sets up the grid over the region that grains and walls occupy.
   void set_grid(double x_min, double x_max, double y_min, double y_max, double cell_cm);
-  // Sorts grains into cells and fills `order` (slots in cell order).
+  // Sorts grains into cells and fills `order`: the slots by tiles of
+  // kTile x kTile cells, the tiles row by row, the cells of a tile row by
+  // row, the grains of a cell in slot order. A hopper at most kTile cells
+  // wide is in plain row order; in a wider one, a grain's neighbours in the
+  // row of cells above are a tile's width of slots away rather than the
+  // hopper's, and fewer pairs cross blocks.
+  static constexpr int kTile = 64;
   void bin(const Grains& g);
   // Builds both lists for the grains in their current slots, restoring the
   // springs: with springs_by_slot, those of the list itself (still in the

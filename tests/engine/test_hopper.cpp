@@ -166,6 +166,27 @@ TEST(Determinism, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(alone, run_hash(3, 2, true, true));
 }
 
+TEST(Determinism, AHopperWiderThanATileBitIdenticalForOneAndTwoThreads) {
+  // the grains sorted by tiles of cells (NeighborList::bin): the blocks and
+  // the team's split then fall across tiles
+  const auto hash = [](int threads) {
+    Params p;
+    p.particles.count = 2500;
+    p.particles.seed = 5;
+    p.hopper.width_d0 = 120;
+    p.run.threads = threads;
+    Simulation sim(p);
+    EXPECT_GT(sim.neighbors().grid.nx, NeighborList::kTile);
+    sim.set_adaptive_team(false);   // every step on the team
+    sim.run(1500);
+    sim.set("hopper.theta_deg", 40.0);
+    sim.run(6000);
+    EXPECT_GT(sim.list_builds(), 8);   // the first build sorts, and every eighth
+    return sim.state_hash();
+  };
+  EXPECT_EQ(hash(1), hash(2));
+}
+
 TEST(Determinism, TheTeamIsProbedAloneThenOnTheTeam) {
   Params p;
   p.particles.count = 600;

@@ -1,11 +1,14 @@
 // NeighborList: a rebuild carries every spring over, whether by slot (the
 // list still in the grains' slots) or by the saved ids, to the same bits;
-// with a team the rows are the same.
+// with a team the rows are the same; bin() orders the slots by tiles of
+// cells.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "engine/fill.h"
@@ -126,6 +129,58 @@ TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
   none.build(g, w, kSkin, max_id, true, nullptr);
   for (double s : none.ds) ASSERT_EQ(s, 0.0);
   expect_same_bits(none.col, by_slot.col, "col, no list before");
+}
+
+// grains one to a cell, in random slots, on a grid of nx x ny cells of 1 cm;
+// the order bin() gives, as (cx, cy) of each slot in turn
+std::vector<std::pair<int, int>> binned_cells(int nx, int ny, uint64_t seed) {
+  Grains g;
+  resize_grains(g, static_cast<size_t>(nx) * static_cast<size_t>(ny));
+  std::vector<uint32_t> cell(g.size());
+  for (size_t c = 0; c < cell.size(); ++c) cell[c] = static_cast<uint32_t>(c);
+  Rng rng(seed, 3);
+  for (size_t c = cell.size(); c > 1; --c)
+    std::swap(cell[c - 1], cell[static_cast<size_t>(rng.uniform(0.0, static_cast<double>(c))) % c]);
+  for (size_t i = 0; i < g.size(); ++i) {
+    g.x[i] = 0.5 + static_cast<double>(cell[i] % static_cast<uint32_t>(nx));
+    g.y[i] = 0.5 + static_cast<double>(cell[i] / static_cast<uint32_t>(nx));
+  }
+  NeighborList L;
+  L.set_grid(0.0, nx, 0.0, ny, 1.0);
+  EXPECT_EQ(L.grid.nx, nx);
+  EXPECT_EQ(L.grid.ny, ny);
+  L.bin(g);
+  std::vector<std::pair<int, int>> out;
+  for (uint32_t s : L.order)
+    out.emplace_back(static_cast<int>(g.x[s]), static_cast<int>(g.y[s]));
+  return out;
+}
+
+TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
+  constexpr int T = NeighborList::kTile;
+  // at most a tile wide: row by row of cells
+  {
+    const auto cells = binned_cells(T, 5, 1);
+    ASSERT_EQ(cells.size(), static_cast<size_t>(T) * 5);
+    for (size_t k = 0; k < cells.size(); ++k) {
+      EXPECT_EQ(cells[k].first, static_cast<int>(k) % T) << k;
+      EXPECT_EQ(cells[k].second, static_cast<int>(k) / T) << k;
+    }
+  }
+  // wider and taller than a tile, with partial tiles at the right and the top
+  const int nx = 2 * T + 7, ny = T + 3;
+  const auto cells = binned_cells(nx, ny, 2);
+  ASSERT_EQ(cells.size(), static_cast<size_t>(nx) * ny);
+  std::vector<std::pair<int, int>> expected;
+  for (int ty = 0; ty < ny; ty += T)
+    for (int tx = 0; tx < nx; tx += T)
+      for (int cy = ty; cy < std::min(ny, ty + T); ++cy)
+        for (int cx = tx; cx < std::min(nx, tx + T); ++cx) expected.emplace_back(cx, cy);
+  EXPECT_EQ(cells, expected);
+  // the first tile's rows, then the second tile's: the grain after the
+  // first tile's first row is the first of its second row
+  EXPECT_EQ(cells[static_cast<size_t>(T)], std::make_pair(0, 1));
+  EXPECT_EQ(cells[static_cast<size_t>(T) * T], std::make_pair(T, 0));
 }
 
 }  // namespace
