@@ -38,28 +38,40 @@ int bench_command(BenchArgs a) {
     validate(p);
   }
   std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging;\n"
-              "every run starts from the same settled state, median of %d runs\n", a.repeats);
-  std::printf("%10s %8s %8s %14s %18s %10s %10s\n", "particles", "threads", "steps",
-              "median p-st/s", "min..max", "steps/s", "grains");
+              "every run starts from the same settled state, median of %d runs; the thread\n"
+              "counts take turns, a run each a round, and 'vs first' is the median over the\n"
+              "rounds of a run's speed over the same round's run of the first thread count\n",
+              a.repeats);
+  std::printf("%10s %8s %8s %14s %18s %10s %10s %9s\n", "particles", "threads", "steps",
+              "median p-st/s", "min..max", "steps/s", "grains", "vs first");
   for (int64_t n : a.particles) {
     const int64_t steps = a.steps > 0 ? a.steps : default_window_steps(n);
-    for (int t : a.threads) {
-      std::vector<BenchResult> runs;
-      for (int r = 0; r < a.repeats; ++r) {
-        auto sim = make_settled_hopper(n, t, a.sets);
-        runs.push_back(time_steps(*sim, steps));
+    // rounds of one run per thread count, so that a machine whose speed
+    // drifts meets every thread count alike
+    std::vector<std::vector<BenchResult>> runs(a.threads.size());
+    for (int r = 0; r < a.repeats; ++r)
+      for (size_t k = 0; k < a.threads.size(); ++k) {
+        auto sim = make_settled_hopper(n, a.threads[k], a.sets);
+        runs[k].push_back(time_steps(*sim, steps));
       }
-      std::sort(runs.begin(), runs.end(), [](const BenchResult& x, const BenchResult& y) {
+    for (size_t k = 0; k < a.threads.size(); ++k) {
+      std::vector<double> ratio;
+      for (int r = 0; r < a.repeats; ++r)
+        ratio.push_back(runs[k][static_cast<size_t>(r)].particle_steps_per_s /
+                        runs[0][static_cast<size_t>(r)].particle_steps_per_s);
+      std::sort(ratio.begin(), ratio.end());
+      std::vector<BenchResult> sorted = runs[k];
+      std::sort(sorted.begin(), sorted.end(), [](const BenchResult& x, const BenchResult& y) {
         return x.particle_steps_per_s < y.particle_steps_per_s;
       });
-      const BenchResult& med = runs[runs.size() / 2];
-      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f\n",
-                  static_cast<long long>(n), t, static_cast<long long>(steps),
-                  med.particle_steps_per_s, runs.front().particle_steps_per_s,
-                  runs.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
-                  med.mean_grains);
-      std::fflush(stdout);
+      const BenchResult& med = sorted[sorted.size() / 2];
+      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f %9.2f\n",
+                  static_cast<long long>(n), a.threads[k], static_cast<long long>(steps),
+                  med.particle_steps_per_s, sorted.front().particle_steps_per_s,
+                  sorted.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
+                  med.mean_grains, ratio[ratio.size() / 2]);
     }
+    std::fflush(stdout);
   }
   return kExitOk;
 }
@@ -75,7 +87,7 @@ CommandRegistrar reg(60, [](CLI::App& root) {
   c->add_option("--set", args->sets,
                 "KEY=VALUE: change the fig1 preset before settling (as hopper run --set), "
                 "e.g. run.skin_d0=0.4");
-  c->add_option("--repeats", args->repeats, "Repeats per case; the median is reported (default 3)");
+  c->add_option("--repeats", args->repeats, "Rounds: each thread count runs once a round; medians are reported (default 3)");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });
 

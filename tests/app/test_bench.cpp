@@ -1,0 +1,99 @@
+// hopper bench as a user runs it: a row per particle count and thread
+// count, the thread counts in turns, each against the first; bad options
+// refused before any work.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/test_util.h"
+
+namespace fs = std::filesystem;
+using hopper::test::quote;
+using hopper::test::slurp;
+
+namespace {
+
+struct Exec {
+  int rc = -1;
+  std::string out, err;
+};
+
+Exec bench(const std::string& args) {
+  std::string tmpl = (fs::temp_directory_path() / "hopper-bench-XXXXXX").string();
+  const fs::path dir = ::mkdtemp(tmpl.data());
+  const std::string cmd = quote(HOPPER_EXE) + " bench " + args + " >" +
+                          quote((dir / "out.txt").string()) + " 2>" +
+                          quote((dir / "err.txt").string());
+  const int status = std::system(cmd.c_str());
+  Exec e;
+  e.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  e.out = slurp(dir / "out.txt");
+  e.err = slurp(dir / "err.txt");
+  fs::remove_all(dir);
+  return e;
+}
+
+struct Row {
+  long long particles = 0, threads = 0, steps = 0;
+  double median = 0, vs_first = 0;
+};
+
+// the table's rows: the lines that begin with a number
+std::vector<Row> rows(const std::string& out) {
+  std::vector<Row> r;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream f(line);
+    Row row;
+    std::string range;
+    double steps_s = 0, grains = 0;
+    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> steps_s >> grains >>
+        row.vs_first)
+      r.push_back(row);
+  }
+  return r;
+}
+
+TEST(Bench, PrintsEveryThreadCountAgainstTheFirst) {
+  const Exec e = bench("--particles 200 --threads 1 2 --repeats 2 --steps 200");
+  ASSERT_EQ(e.rc, 0) << e.err;
+  EXPECT_NE(e.out.find("vs first"), std::string::npos) << e.out;
+  const std::vector<Row> r = rows(e.out);
+  ASSERT_EQ(r.size(), 2u) << e.out;
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(r[k].particles, 200);
+    EXPECT_EQ(r[k].threads, static_cast<long long>(k + 1));
+    EXPECT_EQ(r[k].steps, 200);
+    EXPECT_GT(r[k].median, 0.0);
+  }
+  EXPECT_DOUBLE_EQ(r[0].vs_first, 1.0);   // each round's run against itself
+  EXPECT_GT(r[1].vs_first, 0.0);
+}
+
+TEST(Bench, RefusesBadOptionsWithTheAllowedRange) {
+  const struct {
+    const char* args;
+    const char* says;
+  } cases[] = {
+      {"--threads 0", "--threads 0: allowed 1..256"},
+      {"--particles 5", "--particles 5: allowed 10..5000000"},
+      {"--steps 150", "--steps 150: allowed a multiple of 100"},
+      {"--repeats 0", "--repeats: allowed 1..100"},
+      {"--set contact.mu=-1", "contact.mu"},
+  };
+  for (const auto& c : cases) {
+    const Exec e = bench(c.args);
+    EXPECT_EQ(e.rc, 2) << c.args;
+    EXPECT_NE(e.err.find(c.says), std::string::npos) << c.args << ": " << e.err;
+    EXPECT_TRUE(rows(e.out).empty()) << c.args;   // no work done
+  }
+}
+
+}  // namespace
