@@ -87,8 +87,8 @@ class Writer {
     if (n > 0) payload_.append(reinterpret_cast<const char*>(data), n * sizeof(T));
     ++records_;
   }
-  template <class T>
-  void array(std::string_view name, const std::vector<T>& v) {
+  template <class T, class A>
+  void array(std::string_view name, const std::vector<T, A>& v) {
     array(name, v.data(), v.size());
   }
   template <class T>
@@ -269,22 +269,28 @@ class Reader {
   std::map<std::string, Record> records_;
 };
 
-template <class T>
-bool all_finite(const std::vector<T>& v) {
-  for (T x : v)
+// a grain or list array read back (the engine's arrays have their own allocator)
+template <class V, class T>
+void assign_from(V& dst, const std::vector<T>& src) {
+  dst.assign(src.begin(), src.end());
+}
+
+template <class V>
+bool all_finite(const V& v) {
+  for (auto x : v)
     if (!std::isfinite(x)) return false;
   return true;
 }
 
-template <class T>
-bool all_positive(const std::vector<T>& v) {
-  for (T x : v)
+template <class V>
+bool all_positive(const V& v) {
+  for (auto x : v)
     if (!(x > 0) || !std::isfinite(x)) return false;
   return true;
 }
 
 // a CSR row index over `n` rows whose entries number `entries`
-bool valid_csr(const std::vector<uint32_t>& row, size_t n, size_t entries) {
+bool valid_csr(const BigVector<uint32_t>& row, size_t n, size_t entries) {
   if (row.size() != n + 1 || row[0] != 0 || row[n] != entries) return false;
   for (size_t i = 0; i < n; ++i)
     if (row[i] > row[i + 1]) return false;
@@ -463,23 +469,23 @@ struct CheckpointAccess {
 
     // grains
     Grains& g = s.g_;
-    g.x = r.array<double>("grains.x");
+    assign_from(g.x, r.array<double>("grains.x"));
     const int64_t n = static_cast<int64_t>(g.x.size());
-    g.y = r.array<double>("grains.y", n);
-    g.vx = r.array<double>("grains.vx", n);
-    g.vy = r.array<double>("grains.vy", n);
-    g.ax = r.array<double>("grains.ax", n);
-    g.ay = r.array<double>("grains.ay", n);
-    g.omega = r.array<double>("grains.omega", n);
-    g.alpha = r.array<double>("grains.alpha", n);
-    g.d = r.array<double>("grains.d", n);
-    g.m = r.array<double>("grains.m", n);
-    g.inv_m = r.array<double>("grains.inv_m", n);
-    g.inv_I = r.array<double>("grains.inv_I", n);
-    g.x_ref = r.array<double>("grains.x_ref", n);
-    g.y_ref = r.array<double>("grains.y_ref", n);
-    g.layer = r.array<float>("grains.layer", n);
-    g.id = r.array<uint32_t>("grains.id", n);
+    assign_from(g.y, r.array<double>("grains.y", n));
+    assign_from(g.vx, r.array<double>("grains.vx", n));
+    assign_from(g.vy, r.array<double>("grains.vy", n));
+    assign_from(g.ax, r.array<double>("grains.ax", n));
+    assign_from(g.ay, r.array<double>("grains.ay", n));
+    assign_from(g.omega, r.array<double>("grains.omega", n));
+    assign_from(g.alpha, r.array<double>("grains.alpha", n));
+    assign_from(g.d, r.array<double>("grains.d", n));
+    assign_from(g.m, r.array<double>("grains.m", n));
+    assign_from(g.inv_m, r.array<double>("grains.inv_m", n));
+    assign_from(g.inv_I, r.array<double>("grains.inv_I", n));
+    assign_from(g.x_ref, r.array<double>("grains.x_ref", n));
+    assign_from(g.y_ref, r.array<double>("grains.y_ref", n));
+    assign_from(g.layer, r.array<float>("grains.layer", n));
+    assign_from(g.id, r.array<uint32_t>("grains.id", n));
     for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.ax, &g.ay, &g.omega, &g.alpha, &g.x_ref,
                           &g.y_ref})
       if (!all_finite(*v)) r.fail("grains hold values that are not finite numbers");
@@ -490,13 +496,13 @@ struct CheckpointAccess {
 
     // the Verlet list
     NeighborList& L = s.nl_;
-    L.row = r.array<uint32_t>("list.row", n + 1);
-    L.col = r.array<uint32_t>("list.col");
+    assign_from(L.row, r.array<uint32_t>("list.row", n + 1));
+    assign_from(L.col, r.array<uint32_t>("list.col"));
     const int64_t np = static_cast<int64_t>(L.col.size());
-    L.ds = r.array<double>("list.ds", np);
-    L.wrow = r.array<uint32_t>("list.wrow", n + 1);
-    L.wcol = r.array<uint32_t>("list.wcol");
-    L.wds = r.array<double>("list.wds", static_cast<int64_t>(L.wcol.size()));
+    assign_from(L.ds, r.array<double>("list.ds", np));
+    assign_from(L.wrow, r.array<uint32_t>("list.wrow", n + 1));
+    assign_from(L.wcol, r.array<uint32_t>("list.wcol"));
+    assign_from(L.wds, r.array<double>("list.wds", static_cast<int64_t>(L.wcol.size())));
     L.grid.x_min = r.scalar<double>("list.grid_x_min_cm");
     L.grid.y_min = r.scalar<double>("list.grid_y_min_cm");
     L.grid.cell = r.scalar<double>("list.grid_cell_cm");
@@ -565,7 +571,7 @@ struct CheckpointAccess {
       r.fail("the grain total " + std::to_string(s.total_) + " differs from particles.count = " +
              std::to_string(s.p_.particles.count));
     // ids: each grain's stable identity, unique and below the total
-    std::vector<uint32_t> ids = g.id;
+    std::vector<uint32_t> ids(g.id.begin(), g.id.end());
     std::sort(ids.begin(), ids.end());
     for (size_t i = 0; i < ids.size(); ++i)
       if (ids[i] >= static_cast<uint64_t>(s.total_) || (i > 0 && ids[i] == ids[i - 1]))

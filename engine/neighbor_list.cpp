@@ -167,7 +167,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   // (by slot: the old row, in increasing partner order as every row, merged
   // with the new one; a spring of zero is restored as +0, as by ids, where
   // only the springs that are not zero are saved)
-  auto sort_and_restore = [springs_by_slot](std::vector<uint32_t>& cols, std::vector<double>& dss,
+  auto sort_and_restore = [springs_by_slot](BigVector<uint32_t>& cols, BigVector<double>& dss,
                                             size_t first, uint32_t s0, uint32_t s1,
                                             const std::vector<Staged>& staged_of, auto key,
                                             const uint32_t* ocol, const double* ods, uint32_t o0,

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/big_vector.h"
 #include "engine/hopper_walls.h"
 #include "engine/state.h"
 
@@ -48,29 +49,29 @@ struct NeighborList {
   static bool same_block(uint32_t i, uint32_t j) { return ((i ^ j) >> kBlockShift) == 0; }
 
   // grain-grain pairs, CSR by the lower slot
-  std::vector<uint32_t> row;     // n+1
-  std::vector<uint32_t> col;     // partner slot (> row owner)
-  std::vector<uint32_t> owner;   // the row's grain of each entry (the force phase runs over entries)
-  std::vector<double> m_eff;     // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
-  std::vector<double> R;         // cm, d_i/2 + d_j/2 of each entry
-  std::vector<double> ds;        // cm, tangential spring
+  BigVector<uint32_t> row;       // n+1
+  BigVector<uint32_t> col;       // partner slot (> row owner)
+  BigVector<uint32_t> owner;     // the row's grain of each entry (the force phase runs over entries)
+  BigVector<double> m_eff;       // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
+  BigVector<double> R;           // cm, d_i/2 + d_j/2 of each entry
+  BigVector<double> ds;          // cm, tangential spring
   // g cm/s²: force on the row grain of a touching pair across blocks (the
   // partner gets minus), from the force phase to the partner's gather, which
   // clears it: zero between steps, and always zero for pairs in a block
-  std::vector<double> fx, fy;
-  std::vector<double> tq;        // g cm/s² (times cm below): F_t of such a pair, for torques
-  std::vector<uint32_t> trow;    // n+1: transposed index, entries across blocks where a grain is partner
-  std::vector<uint32_t> tk;      // pair entry index
+  BigVector<double> fx, fy;
+  BigVector<double> tq;          // g cm/s² (times cm below): F_t of such a pair, for torques
+  BigVector<uint32_t> trow;      // n+1: transposed index, entries across blocks where a grain is partner
+  BigVector<uint32_t> tk;        // pair entry index
   // per block of grains: the lowest row among its grains' column entries
   // (UINT32_MAX: none), so that a thread can gather first the blocks whose
   // columns come from its own rows only
-  std::vector<uint32_t> block_first_row;
+  BigVector<uint32_t> block_first_row;
   // grain-wall pairs, CSR by grain slot
-  std::vector<uint32_t> wrow;    // n+1
-  std::vector<uint32_t> wcol;    // wall grain index
-  std::vector<uint32_t> wowner;  // the grain of each entry
-  std::vector<double> wm;        // g, the grain's mass m_i = 1/(1/m_i) (the wall grain's is infinite)
-  std::vector<double> wds;       // cm, tangential spring
+  BigVector<uint32_t> wrow;      // n+1
+  BigVector<uint32_t> wcol;      // wall grain index
+  BigVector<uint32_t> wowner;    // the grain of each entry
+  BigVector<double> wm;          // g, the grain's mass m_i = 1/(1/m_i) (the wall grain's is infinite)
+  BigVector<double> wds;         // cm, tangential spring
 
   CellGrid grid;
   std::vector<uint32_t> cell_start, cell_items;   // grains by cell (scratch)
@@ -95,16 +96,16 @@ struct NeighborList {
   std::vector<Staged> s_staged, s_wstaged;
   std::vector<int> s_cx, s_cy;
   struct RowPart {
-    std::vector<uint32_t> col;
-    std::vector<double> ds;
-    std::vector<uint32_t> wcol;
-    std::vector<double> wds;
+    BigVector<uint32_t> col;
+    BigVector<double> ds;
+    BigVector<uint32_t> wcol;
+    BigVector<double> wds;
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
   // the list before a build (its springs carried over by slot), and the
   // arrays of the one before it, whose room the build reuses
-  std::vector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;
-  std::vector<double> s_old_ds, s_old_wds;
+  BigVector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;
+  BigVector<double> s_old_ds, s_old_wds;
 
   // Stores the springs of the current contacts by grain id and wall id.
   void save_history(const Grains& g, const WallGrains& w);

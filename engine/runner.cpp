@@ -507,7 +507,7 @@ void Runner::fill(Snapshot& s) {
 
   const Grains& g = sim.grains();
   const size_t n = g.size();
-  auto copy = [n](const std::vector<double>& from, std::vector<float>& to) {
+  auto copy = [n](const BigVector<double>& from, std::vector<float>& to) {
     to.resize(n);
     for (size_t i = 0; i < n; ++i) to[i] = static_cast<float>(from[i]);
   };

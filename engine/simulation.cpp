@@ -35,8 +35,8 @@ ContactCoeffs coeffs_of(const Params& p) {
   return c;
 }
 
-template <class T>
-void apply_order(std::vector<T>& v, const std::vector<uint32_t>& order, std::vector<T>& tmp) {
+template <class V>
+void apply_order(V& v, const std::vector<uint32_t>& order, V& tmp) {
   tmp.resize(order.size());
   for (size_t i = 0; i < order.size(); ++i) tmp[i] = v[order[i]];
   v.swap(tmp);
@@ -358,13 +358,13 @@ void Simulation::advance_walls() {
 // the list
 
 void Simulation::permute(const std::vector<uint32_t>& order) {
-  std::vector<double> tmp;
+  BigVector<double> tmp;
   for (auto* v : {&g_.x, &g_.y, &g_.vx, &g_.vy, &g_.ax, &g_.ay, &g_.omega, &g_.alpha, &g_.d,
                   &g_.m, &g_.inv_m, &g_.inv_I, &g_.x_ref, &g_.y_ref})
     apply_order(*v, order, tmp);
-  std::vector<float> tf;
+  BigVector<float> tf;
   apply_order(g_.layer, order, tf);
-  std::vector<uint32_t> tu;
+  BigVector<uint32_t> tu;
   apply_order(g_.id, order, tu);
 }
 

@@ -12,21 +12,23 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/big_vector.h"
+
 namespace hopper {
 
 struct Grains {
-  std::vector<double> x, y;        // cm, centre
-  std::vector<double> vx, vy;      // cm/s
-  std::vector<double> ax, ay;      // cm/s², at the last force evaluation
-  std::vector<double> omega;       // rad/s, counter-clockwise (rotation on)
-  std::vector<double> alpha;       // rad/s²
-  std::vector<double> d;           // cm, diameter
-  std::vector<double> m;           // g, mass ρ·(π/6)·d³
-  std::vector<double> inv_m;       // 1/g
-  std::vector<double> inv_I;       // 1/(g cm²), I = (2/5)·m·(d/2)²
-  std::vector<double> x_ref, y_ref;  // cm, position at the last list build
-  std::vector<float> layer;        // initial height, cm (for colouring by layer)
-  std::vector<uint32_t> id;        // stable identity, 0..N-1
+  BigVector<double> x, y;         // cm, centre
+  BigVector<double> vx, vy;       // cm/s
+  BigVector<double> ax, ay;       // cm/s², at the last force evaluation
+  BigVector<double> omega;        // rad/s, counter-clockwise (rotation on)
+  BigVector<double> alpha;        // rad/s²
+  BigVector<double> d;            // cm, diameter
+  BigVector<double> m;            // g, mass ρ·(π/6)·d³
+  BigVector<double> inv_m;        // 1/g
+  BigVector<double> inv_I;        // 1/(g cm²), I = (2/5)·m·(d/2)²
+  BigVector<double> x_ref, y_ref;  // cm, position at the last list build
+  BigVector<float> layer;         // initial height, cm (for colouring by layer)
+  BigVector<uint32_t> id;         // stable identity, 0..N-1
 
   size_t size() const { return x.size(); }
 };

@@ -67,7 +67,7 @@ void give_springs(NeighborList& L, uint64_t seed) {
 }
 
 template <class T>
-void expect_same_bits(const std::vector<T>& a, const std::vector<T>& b, const char* what) {
+void expect_same_bits(const BigVector<T>& a, const BigVector<T>& b, const char* what) {
   ASSERT_EQ(a.size(), b.size()) << what;
   for (size_t k = 0; k < a.size(); ++k) {
     if constexpr (std::is_floating_point_v<T>) {
