@@ -87,7 +87,8 @@ CommandRegistrar reg(60, [](CLI::App& root) {
   c->add_option("--set", args->sets,
                 "KEY=VALUE: change the fig1 preset before settling (as hopper run --set), "
                 "e.g. run.skin_d0=0.4");
-  c->add_option("--repeats", args->repeats, "Rounds: each thread count runs once a round; medians are reported (default 3)");
+  c->add_option("--repeats", args->repeats,
+                "Rounds: each thread count runs once a round; medians are reported (default 3)");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });
 

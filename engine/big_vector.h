@@ -29,7 +29,8 @@ struct BigAllocator {
   BigAllocator(const BigAllocator<U>&) noexcept {}
 
   T* allocate(size_t n) {
-    if (n > (static_cast<size_t>(PTRDIFF_MAX) - kHuge) / sizeof(T)) throw std::bad_array_new_length();
+    if (n > (static_cast<size_t>(PTRDIFF_MAX) - kHuge) / sizeof(T))
+      throw std::bad_array_new_length();
     const size_t bytes = n * sizeof(T);
     if (bytes < kHuge) return std::allocator<T>{}.allocate(n);
     const size_t whole = (bytes + kHuge - 1) / kHuge * kHuge;

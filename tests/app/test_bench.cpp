@@ -54,8 +54,8 @@ std::vector<Row> rows(const std::string& out) {
     Row row;
     std::string range;
     double steps_s = 0, grains = 0;
-    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> steps_s >> grains >>
-        row.vs_first)
+    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> steps_s >>
+        grains >> row.vs_first)
       r.push_back(row);
   }
   return r;
