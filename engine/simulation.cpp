@@ -713,8 +713,9 @@ void Simulation::step() {
   const int64_t k = team_clock_;
   team_clock_ = (team_clock_ + 1) % kTeamPeriod;
   const bool probing = adaptive_team_ && T > 1 && k < 2 * kTeamProbe;
+  const bool probe_team = (k / kTeamTurn) % 2 == 1;   // while probing: turns alone, then on the team
   team_now_ = T > 1 && n >= 2 * static_cast<size_t>(T) &&
-              (!adaptive_team_ || (probing ? k >= kTeamProbe : team_pays_));
+              (!adaptive_team_ || (probing ? probe_team : team_pays_));
   const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   if (!team_now_) {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
@@ -739,7 +740,7 @@ void Simulation::step() {
   }
   if (probing) {
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    (k < kTeamProbe ? probe_alone_s_ : probe_team_s_) += dt;
+    (probe_team ? probe_team_s_ : probe_alone_s_) += dt;
     if (k == 2 * kTeamProbe - 1) {
       team_pays_ = probe_team_s_ < probe_alone_s_;
       probe_alone_s_ = probe_team_s_ = 0;

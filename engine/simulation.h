@@ -95,13 +95,16 @@ class Simulation {
   int64_t list_builds() const { return nl_.builds; }
   // With more than one thread, the step uses the team only while it pays:
   // every kTeamPeriod steps, kTeamProbe steps alone and kTeamProbe on the
-  // team are timed, and the faster way runs the rest of the period (a small
-  // hopper, or a machine whose other cores are busy, can be faster alone).
-  // Results do not depend on it. Off: the team runs every step.
+  // team are timed, in turns of kTeamTurn steps (alone first), so that a
+  // machine whose speed changes during the probe slows both ways alike, and
+  // the faster way runs the rest of the period (a small hopper, or a machine
+  // whose other cores are busy, can be faster alone). Results do not depend
+  // on it. Off: the team runs every step.
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }
-  static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128;
+  static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128, kTeamTurn = 16;
+  static_assert(kTeamProbe % kTeamTurn == 0 && 2 * kTeamProbe < kTeamPeriod);
 
   double kinetic_energy_erg() const;     // translational + rotational
   double elastic_energy_erg() const;     // ½Y ξ² + ½k_s δs² over the contacts

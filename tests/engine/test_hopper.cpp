@@ -187,18 +187,26 @@ TEST(Determinism, AHopperWiderThanATileBitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(hash(1), hash(2));
 }
 
-TEST(Determinism, TheTeamIsProbedAloneThenOnTheTeam) {
+TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   Params p;
   p.particles.count = 600;
   p.run.threads = 2;
   Simulation sim(p);
-  for (int64_t k = 0; k < Simulation::kTeamProbe; ++k) {
+  // in turns: kTeamTurn steps alone, kTeamTurn on the team, until each way
+  // has had kTeamProbe steps
+  int64_t on_team = 0;
+  for (int64_t k = 0; k < 2 * Simulation::kTeamProbe; ++k) {
     sim.step();
-    ASSERT_FALSE(sim.team_in_use()) << "step " << k;
+    ASSERT_EQ(sim.team_in_use(), (k / Simulation::kTeamTurn) % 2 == 1) << "step " << k;
+    on_team += sim.team_in_use();
   }
-  for (int64_t k = 0; k < Simulation::kTeamProbe; ++k) {
+  EXPECT_EQ(on_team, Simulation::kTeamProbe);
+  // then the way the probe found faster, for the rest of the period
+  sim.step();
+  const bool verdict = sim.team_in_use();
+  for (int k = 0; k < 200; ++k) {
     sim.step();
-    ASSERT_TRUE(sim.team_in_use()) << "step " << k;
+    ASSERT_EQ(sim.team_in_use(), verdict) << "step " << k;
   }
   sim.set_adaptive_team(false);
   sim.step();
