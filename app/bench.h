@@ -38,4 +38,17 @@ struct BenchResult {
 // Steps `sim` `steps` times (whole batches of 100) and times it.
 BenchResult time_steps(Simulation& sim, int64_t steps);
 
+// What this machine gives `copies` threads at the moment, for this code:
+// `copies` one-thread copies of the settled hopper stepped at once, each on
+// a thread of its own and each its own hopper, until the first has done
+// `steps` steps (whole batches of 100), against one copy alone for as many
+// steps just before: the copies' particle-steps per second added up, over
+// the one alone's. A team of that many threads on one hopper shares the
+// same cores, caches and memory and cannot gain more over one thread; on a
+// machine whose cores are shared with other work (a virtual machine's
+// vCPUs on one physical core, busy neighbours), it is well below `copies`.
+// 1 for copies = 1.
+double concurrent_capacity(int64_t particles, int copies, int64_t steps,
+                           const std::vector<std::string>& sets = {});
+
 }  // namespace hopper

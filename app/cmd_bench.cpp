@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "app/bench.h"
@@ -10,6 +11,9 @@
 
 namespace hopper {
 namespace {
+
+// the machine's capacity is measured for copies of at most this many grains in all
+constexpr int64_t kCapacityGrains = 4000000;
 
 struct BenchArgs {
   std::vector<int> threads;
@@ -40,20 +44,36 @@ int bench_command(BenchArgs a) {
   std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging;\n"
               "every run starts from the same settled state, median of %d runs; the thread\n"
               "counts take turns, a run each a round, and 'vs first' is the median over the\n"
-              "rounds of a run's speed over the same round's run of the first thread count\n",
-              a.repeats);
-  std::printf("%10s %8s %8s %14s %18s %10s %10s %9s\n", "particles", "threads", "steps",
-              "median p-st/s", "min..max", "steps/s", "grains", "vs first");
+              "rounds of a run's speed over the same round's run of the first thread count;\n"
+              "'machine' is the most that many threads can gain here over one: as many\n"
+              "one-thread runs at once, each its own hopper, against one alone, for a\n"
+              "quarter of the steps, each round (median; - where not measured: more\n"
+              "threads than cores, or over %lld grains in all)\n",
+              a.repeats, static_cast<long long>(kCapacityGrains));
+  std::printf("%10s %8s %8s %14s %18s %10s %10s %9s %8s\n", "particles", "threads", "steps",
+              "median p-st/s", "min..max", "steps/s", "grains", "vs first", "machine");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (int64_t n : a.particles) {
     const int64_t steps = a.steps > 0 ? a.steps : default_window_steps(n);
     // rounds of one run per thread count, so that a machine whose speed
     // drifts meets every thread count alike
     std::vector<std::vector<BenchResult>> runs(a.threads.size());
-    for (int r = 0; r < a.repeats; ++r)
+    // the machine's capacity for each thread count (empty: not measured)
+    std::vector<std::vector<double>> capacity(a.threads.size());
+    const auto measured = [&](int t) {
+      return t >= 2 && t <= cores && static_cast<double>(t) * static_cast<double>(n) <=
+                                         static_cast<double>(kCapacityGrains);
+    };
+    const int64_t capacity_steps = std::max<int64_t>(100, steps / 4 / 100 * 100);
+    for (int r = 0; r < a.repeats; ++r) {
       for (size_t k = 0; k < a.threads.size(); ++k) {
         auto sim = make_settled_hopper(n, a.threads[k], a.sets);
         runs[k].push_back(time_steps(*sim, steps));
       }
+      for (size_t k = 0; k < a.threads.size(); ++k)
+        if (measured(a.threads[k]))
+          capacity[k].push_back(concurrent_capacity(n, a.threads[k], capacity_steps, a.sets));
+    }
     for (size_t k = 0; k < a.threads.size(); ++k) {
       std::vector<double> ratio;
       for (int r = 0; r < a.repeats; ++r)
@@ -65,11 +85,18 @@ int bench_command(BenchArgs a) {
         return x.particle_steps_per_s < y.particle_steps_per_s;
       });
       const BenchResult& med = sorted[sorted.size() / 2];
-      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f %9.2f\n",
+      char machine[32] = "-";
+      if (a.threads[k] == 1) {
+        std::snprintf(machine, sizeof machine, "%.2f", 1.0);
+      } else if (!capacity[k].empty()) {
+        std::sort(capacity[k].begin(), capacity[k].end());
+        std::snprintf(machine, sizeof machine, "%.2f", capacity[k][capacity[k].size() / 2]);
+      }
+      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f %9.2f %8s\n",
                   static_cast<long long>(n), a.threads[k], static_cast<long long>(steps),
                   med.particle_steps_per_s, sorted.front().particle_steps_per_s,
                   sorted.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
-                  med.mean_grains, ratio[ratio.size() / 2]);
+                  med.mean_grains, ratio[ratio.size() / 2], machine);
     }
     std::fflush(stdout);
   }

@@ -1,3 +1,4 @@
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -71,6 +72,43 @@ BenchResult time_steps(Simulation& sim, int64_t steps) {
   r.particle_steps_per_s = grains / r.wall_s;
   r.mean_grains = grains / static_cast<double>(r.steps);
   return r;
+}
+
+double concurrent_capacity(int64_t particles, int copies, int64_t steps,
+                           const std::vector<std::string>& sets) {
+  if (copies <= 1) return 1.0;
+  const double alone = time_steps(*make_settled_hopper(particles, 1, sets), steps).particle_steps_per_s;
+  std::vector<std::unique_ptr<Simulation>> sims;
+  for (int c = 0; c < copies; ++c) sims.push_back(make_settled_hopper(particles, 1, sets));
+  // every copy starts once all have started, and all stop when the first
+  // has done its steps, so that each copy's rate is timed while all run
+  std::atomic<int> started{0};
+  std::atomic<bool> stop{false};
+  std::vector<double> rate(static_cast<size_t>(copies), 0.0);
+  std::vector<std::thread> team;
+  for (int c = 0; c < copies; ++c)
+    team.emplace_back([&, c] {
+      Simulation& sim = *sims[static_cast<size_t>(c)];
+      started.fetch_add(1);
+      while (started.load() < copies) std::this_thread::yield();
+      double grains = 0;
+      int64_t done = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      while (!stop.load(std::memory_order_relaxed)) {
+        for (int k = 0; k < 100; ++k) {
+          grains += static_cast<double>(sim.in_hopper());
+          sim.step();
+        }
+        done += 100;
+        if (done >= steps) stop.store(true, std::memory_order_relaxed);
+      }
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rate[static_cast<size_t>(c)] = grains / wall;
+    });
+  for (auto& t : team) t.join();
+  double sum = 0;
+  for (double r : rate) sum += r;
+  return sum / alone;
 }
 
 }  // namespace hopper

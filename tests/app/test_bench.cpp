@@ -6,10 +6,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/test_util.h"
@@ -43,6 +45,7 @@ Exec bench(const std::string& args) {
 struct Row {
   long long particles = 0, threads = 0, steps = 0;
   double median = 0, vs_first = 0;
+  std::string machine;   // a number, or - where not measured
 };
 
 // the table's rows: the lines that begin with a number
@@ -55,7 +58,7 @@ std::vector<Row> rows(const std::string& out) {
     std::string range;
     double steps_s = 0, grains = 0;
     if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> steps_s >>
-        grains >> row.vs_first)
+        grains >> row.vs_first >> row.machine)
       r.push_back(row);
   }
   return r;
@@ -75,6 +78,28 @@ TEST(Bench, PrintsEveryThreadCountAgainstTheFirst) {
   }
   EXPECT_DOUBLE_EQ(r[0].vs_first, 1.0);   // each round's run against itself
   EXPECT_GT(r[1].vs_first, 0.0);
+  // the machine's capacity: one thread against itself; two one-thread runs
+  // at once, measured where the machine has two cores
+  EXPECT_EQ(r[0].machine, "1.00");
+  if (std::thread::hardware_concurrency() >= 2) {
+    const double c = std::stod(r[1].machine);
+    EXPECT_GT(c, 0.0) << e.out;
+    EXPECT_LT(c, 3.0) << e.out;   // two runs cannot do three runs' work
+  } else {
+    EXPECT_EQ(r[1].machine, "-") << e.out;
+  }
+}
+
+TEST(Bench, MachineCapacityIsNotMeasuredBeyondTheCores) {
+  // more threads than cores: as many one-thread runs would only share them
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const Exec e = bench("--particles 100 --threads " + std::to_string(cores + 1) +
+                       " --repeats 1 --steps 100");
+  ASSERT_EQ(e.rc, 0) << e.err;
+  const std::vector<Row> r = rows(e.out);
+  ASSERT_EQ(r.size(), 1u) << e.out;
+  EXPECT_EQ(r[0].machine, "-") << e.out;
+  EXPECT_NE(e.out.find("'machine'"), std::string::npos) << e.out;   // the column explained
 }
 
 TEST(Bench, RefusesBadOptionsWithTheAllowedRange) {
