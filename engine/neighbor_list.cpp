@@ -304,12 +304,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     row[i + 1] += row[i];
     wrow[i + 1] += wrow[i];
   }
-  index_entries(g);
-
-  for (size_t i = 0; i < n; ++i) {
-    g.x_ref[i] = g.x[i];
-    g.y_ref[i] = g.y[i];
-  }
+  index_entries(g, T > 1 ? pool : nullptr, &g);   // and x_ref, y_ref
   ++builds;
 }
 
@@ -365,43 +360,107 @@ void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_befo
 
 namespace hopper {
 
-void NeighborList::index_entries(const Grains& g) {
+void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs) {
   const size_t n = row.empty() ? 0 : row.size() - 1;
-  owner.resize(col.size());
-  m_eff.resize(col.size());
-  R.resize(col.size());
+  const size_t m = col.size();
+  // (resize fills only what the arrays grow by; every entry is set below)
+  owner.resize(m);
+  m_eff.resize(m);
+  R.resize(m);
+  fx.resize(m);
+  fy.resize(m);
+  tq.resize(m);
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
   trow.assign(n + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    const double im = g.inv_m[i], ri = 0.5 * g.d[i];
-    for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
-      owner[k] = static_cast<uint32_t>(i);
-      m_eff[k] = 1.0 / (im + g.inv_m[col[k]]);
-      R[k] = ri + 0.5 * g.d[col[k]];
-      if (!same_block(static_cast<uint32_t>(i), col[k])) ++trow[col[k] + 1];
-    }
-    for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
-      wowner[k] = static_cast<uint32_t>(i);
-      wm[k] = 1.0 / im;
-    }
-  }
-  // transposed index: for each grain, the entries across blocks where it is
-  // the partner, in increasing entry order
-  for (size_t i = 0; i < n; ++i) trow[i + 1] += trow[i];
-  tk.resize(trow[n]);
-  s_fill.assign(trow.begin(), trow.end() - 1);
-  for (uint32_t k = 0; k < col.size(); ++k)
-    if (!same_block(owner[k], col[k])) tk[s_fill[col[k]]++] = k;
+  s_fill_of.resize(n);
   block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
-  for (size_t j = 0; j < n; ++j)
-    if (trow[j] < trow[j + 1]) {
-      uint32_t& f = block_first_row[j >> kBlockShift];
-      f = std::min(f, owner[tk[trow[j]]]);
+  // on a team, thread t takes the grains the force phase gives it (whole
+  // blocks, team_first): their rows, and their columns in the transposed
+  // index, whose entries are those of its own rows and the few of lower
+  // threads' rows that reach into its grains (spilled by those threads, in
+  // entry order); each column's entries stay in increasing entry order, so
+  // that the index is the same for any split
+  const int T = pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
+  s_spill.resize(static_cast<size_t>(T));
+  s_count.assign(static_cast<size_t>(T), 0);
+  const auto on_team = [&](auto&& part) {
+    if (T == 1) part(0);
+    else pool->run([&](int t) { part(t); });
+  };
+  const uint32_t* __restrict pcol = col.data();
+  const double* __restrict inv_m = g.inv_m.data();
+  const double* __restrict d = g.d.data();
+  uint32_t* __restrict ptrow = trow.data();
+  // the rows' entries, and the columns' counts
+  on_team([&](int t) {
+    const size_t b = team_first(n, t, T), e = team_first(n, t + 1, T);
+    std::vector<uint32_t>& spill = s_spill[static_cast<size_t>(t)];
+    spill.clear();
+    for (size_t i = b; i < e; ++i) {
+      const double im = inv_m[i], ri = 0.5 * d[i];
+      for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
+        const uint32_t c = pcol[k];
+        owner[k] = static_cast<uint32_t>(i);
+        m_eff[k] = 1.0 / (im + inv_m[c]);
+        R[k] = ri + 0.5 * d[c];
+        if (!same_block(static_cast<uint32_t>(i), c)) {
+          if (c < e) ++ptrow[c + 1];
+          else spill.push_back(k);
+        }
+      }
+      for (uint32_t k = wrow[i]; k < wrow[i + 1]; ++k) {
+        wowner[k] = static_cast<uint32_t>(i);
+        wm[k] = 1.0 / im;
+      }
     }
-  fx.assign(col.size(), 0.0);
-  fy.assign(col.size(), 0.0);
-  tq.assign(col.size(), 0.0);
+    std::fill(fx.begin() + row[b], fx.begin() + row[e], 0.0);
+    std::fill(fy.begin() + row[b], fy.begin() + row[e], 0.0);
+    std::fill(tq.begin() + row[b], tq.begin() + row[e], 0.0);
+    if (refs != nullptr) {
+      std::copy(refs->x.begin() + b, refs->x.begin() + e, refs->x_ref.begin() + b);
+      std::copy(refs->y.begin() + b, refs->y.begin() + e, refs->y_ref.begin() + b);
+    }
+  });
+  // the lower threads' entries into these columns, and the counts summed
+  // over the thread's columns
+  on_team([&](int t) {
+    const size_t b = team_first(n, t, T), e = team_first(n, t + 1, T);
+    for (int u = 0; u < t; ++u)
+      for (uint32_t k : s_spill[static_cast<size_t>(u)])
+        if (pcol[k] >= b && pcol[k] < e) ++ptrow[pcol[k] + 1];
+    uint32_t sum = 0;
+    for (size_t i = b; i < e; ++i) ptrow[i + 1] = sum += ptrow[i + 1];
+    s_count[static_cast<size_t>(t)] = sum;
+  });
+  uint32_t total = 0;
+  for (uint32_t c : s_count) total += c;
+  tk.resize(total);
+  // each thread's columns after those of the threads before it; the
+  // entries of each column in increasing entry order: the lower threads'
+  // first (their rows come first), then its own rows'
+  on_team([&](int t) {
+    const size_t b = team_first(n, t, T), e = team_first(n, t + 1, T);
+    uint32_t offset = 0;
+    for (int u = 0; u < t; ++u) offset += s_count[static_cast<size_t>(u)];
+    for (size_t i = b; i < e; ++i) ptrow[i + 1] += offset;
+    // (ptrow[b] is offset: the last of the thread before, or 0)
+    uint32_t* __restrict fill = s_fill_of.data();
+    for (size_t i = b; i < e; ++i) fill[i] = i == b ? offset : ptrow[i];
+    uint32_t* __restrict ptk = tk.data();
+    for (int u = 0; u < t; ++u)
+      for (uint32_t k : s_spill[static_cast<size_t>(u)])
+        if (pcol[k] >= b && pcol[k] < e) ptk[fill[pcol[k]]++] = k;
+    for (uint32_t k = row[b]; k < row[e]; ++k)
+      if (!same_block(owner[k], pcol[k]) && pcol[k] < e) ptk[fill[pcol[k]]++] = k;
+    for (size_t j = b; j < e; ++j) {
+      const uint32_t first = j == b ? offset : ptrow[j];
+      if (first < ptrow[j + 1]) {
+        uint32_t& f = block_first_row[j >> kBlockShift];
+        f = std::min(f, owner[ptk[first]]);
+      }
+    }
+  });
 }
 
 }  // namespace hopper

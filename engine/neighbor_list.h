@@ -18,6 +18,8 @@
 // rebuild carries it over by the grains' stable ids alone.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +49,13 @@ struct NeighborList {
   static constexpr unsigned kBlockShift = 8;
   static constexpr size_t kBlock = size_t{1} << kBlockShift;
   static bool same_block(uint32_t i, uint32_t j) { return ((i ^ j) >> kBlockShift) == 0; }
+  // the first slot of thread t of a team of T over n grains: whole blocks,
+  // split as evenly as they go (the force phase and the list's index split
+  // alike, so that each thread's grains stay in its core's caches)
+  static size_t team_first(size_t n, int t, int T) {
+    const size_t blocks = (n + kBlock - 1) / kBlock;
+    return std::min(n, blocks * static_cast<size_t>(t) / static_cast<size_t>(T) * kBlock);
+  }
 
   // grain-grain pairs, CSR by the lower slot
   BigVector<uint32_t> row;       // n+1
@@ -102,6 +111,8 @@ struct NeighborList {
     BigVector<double> wds;
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
+  std::vector<std::vector<uint32_t>> s_spill;   // index_entries: entries into a later thread's columns
+  std::vector<uint32_t> s_count, s_fill_of;
   // the list before a build (its springs carried over by slot), and the
   // arrays of the one before it, whose room the build reuses
   BigVector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;
@@ -130,8 +141,9 @@ struct NeighborList {
   // owner, m_eff, R, wowner and wm from the rows and the grains in their
   // slots, the transposed index (trow, tk) from the rows, and the entries'
   // forces cleared (build and remove_slots call it; a list read from a
-  // checkpoint needs it)
-  void index_entries(const Grains& g);
+  // checkpoint needs it); with a pool, on its threads (the same index);
+  // with refs, also sets its x_ref, y_ref to x, y
+  void index_entries(const Grains& g, ThreadPool* pool = nullptr, Grains* refs = nullptr);
 };
 
 }  // namespace hopper

@@ -688,10 +688,7 @@ void Simulation::step() {
   // thread t's grains on the team: whole blocks (NeighborList), the same
   // range in every phase, so that each thread's grains stay in its core's
   // caches from phase to phase
-  const size_t blocks = (n + NeighborList::kBlock - 1) / NeighborList::kBlock;
-  const auto first = [&](int t) {
-    return std::min(n, blocks * static_cast<size_t>(t) / static_cast<size_t>(T) * NeighborList::kBlock);
-  };
+  const auto first = [&](int t) { return NeighborList::team_first(n, t, T); };
   // (a thread's gather needs the forces of the threads before it only for
   // the blocks whose columns hold their rows: it gathers the others first)
   const auto forces_and_kick = [&](int t) {
@@ -716,7 +713,14 @@ void Simulation::step() {
   const bool probe_team = (k / kTeamTurn) % 2 == 1;   // while probing: turns alone, then on the team
   team_now_ = T > 1 && n >= 2 * static_cast<size_t>(T) &&
               (!adaptive_team_ || (probing ? probe_team : team_pays_));
-  const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  // (the first step of a turn is not timed: it wakes the team, or finds
+  // the grains' data in the other cores' caches)
+  const bool timed = probing && k % kTeamTurn != 0;
+  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  // alone, the team's other threads sleep rather than spin for the next
+  // run: a spinning thread takes from this one where the machine runs two
+  // threads on one core
+  if (!team_now_ && T > 1) pool_->rest();
   if (!team_now_) {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
     if (list_expired()) rebuild();
@@ -739,8 +743,10 @@ void Simulation::step() {
     }
   }
   if (probing) {
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    (probe_team ? probe_team_s_ : probe_alone_s_) += dt;
+    if (timed) {
+      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      (probe_team ? probe_team_s_ : probe_alone_s_) += dt;
+    }
     if (k == 2 * kTeamProbe - 1) {
       team_pays_ = probe_team_s_ < probe_alone_s_;
       probe_alone_s_ = probe_team_s_ = 0;

@@ -57,7 +57,8 @@ void ThreadPool::wait_at_least(const std::atomic<uint32_t>& a, uint32_t target) 
         HOPPER_PAUSE();
         if (reached(a.load(std::memory_order_acquire), target)) return;
       }
-    } while (std::chrono::steady_clock::now() - t0 < kSpin);
+    } while (!resting_.load(std::memory_order_relaxed) &&
+             std::chrono::steady_clock::now() - t0 < kSpin);
   } else {
     for (int i = 0; i < kSpinRounds; ++i) {
       HOPPER_PAUSE();
@@ -104,6 +105,7 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
     return;
   }
   job_ = &fn;
+  if (resting_.load(std::memory_order_relaxed)) resting_.store(false, std::memory_order_relaxed);
   // only this thread writes the generation: a store, not a read-modify-write
   const uint32_t g = generation_.load(std::memory_order_relaxed) + 1;
   signal(generation_, g);

@@ -40,6 +40,18 @@ class ThreadPool {
   // returns when all have finished.
   void run(const std::function<void(int)>& fn);
 
+  // Between runs, by the caller that will go on alone for a while: the
+  // other threads go to sleep at once instead of spinning for the next run
+  // (which wakes them). Where the machine runs two threads on one core (a
+  // virtual machine's vCPUs on one physical core, say), a spinning thread
+  // takes part of the core from the caller.
+  void rest() {
+    if (!resting_.load(std::memory_order_relaxed)) resting_.store(true, std::memory_order_relaxed);
+  }
+  bool resting() const { return resting_.load(std::memory_order_relaxed); }
+  // the threads of the team asleep now (waiting in a futex)
+  int asleep() const { return static_cast<int>(sleepers_.load(std::memory_order_relaxed)); }
+
   // Inside run(), called by thread t: waits until every thread of the team
   // has reached it. Each thread must call it the same number of times in
   // one run.
@@ -92,6 +104,7 @@ class ThreadPool {
   const std::function<void(int)>* job_ = nullptr;
   alignas(64) std::atomic<uint32_t> generation_{0};   // the runs begun (the caller's line)
   std::atomic<bool> stop_{false};
+  std::atomic<bool> resting_{false};   // rest(): a worker waiting for a run sleeps at once
   std::unique_ptr<Line[]> lines_;
   // the threads asleep in wait_at_least (its own line: written only by a
   // thread that goes to sleep or wakes up, read by every signal)

@@ -131,6 +131,61 @@ TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
   expect_same_bits(none.col, by_slot.col, "col, no list before");
 }
 
+// The entries' index (owner, m_eff, R, the transposed index of the pairs
+// across blocks, each block's first row, the references) found on a team,
+// each thread over the grains the force phase gives it, is the index found
+// alone, bit for bit: the grains in random slots, so that many pairs reach
+// from one thread's rows into a later thread's columns.
+TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
+  Grains g;
+  WallGrains w;
+  pile(g, w, 5);
+  const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
+  NeighborList alone = fresh_list();
+  alone.build(g, w, kSkin, max_id, false, nullptr);
+  const BigVector<double> x_ref = g.x_ref, y_ref = g.y_ref;
+  for (int T : {2, 3}) {
+    // the references are set again, from positions they do not hold now
+    for (size_t i = 0; i < g.size(); ++i) g.x_ref[i] = g.y_ref[i] = -1.0;
+    ThreadPool pool(T);
+    NeighborList team = fresh_list();
+    team.build(g, w, kSkin, max_id, false, &pool);
+    const size_t n = g.size();
+    // pairs from a lower thread's rows into a higher thread's grains
+    size_t reach = 0;
+    for (int t = 1; t < T; ++t) {
+      const size_t b = NeighborList::team_first(n, t, T);
+      ASSERT_GT(b, 0u);
+      ASSERT_LT(b, n);
+      for (size_t k = 0; k < team.col.size(); ++k)
+        reach += team.owner[k] < b && team.col[k] >= b;
+    }
+    EXPECT_GT(reach, 10u) << T;
+    ASSERT_GT(alone.tk.size(), 0u);
+    expect_same_bits(team.owner, alone.owner, "owner");
+    expect_same_bits(team.m_eff, alone.m_eff, "m_eff");
+    expect_same_bits(team.R, alone.R, "R");
+    expect_same_bits(team.trow, alone.trow, "trow");
+    expect_same_bits(team.tk, alone.tk, "tk");
+    expect_same_bits(team.block_first_row, alone.block_first_row, "block_first_row");
+    expect_same_bits(team.wowner, alone.wowner, "wowner");
+    expect_same_bits(team.wm, alone.wm, "wm");
+    expect_same_bits(g.x_ref, x_ref, "x_ref");
+    expect_same_bits(g.y_ref, y_ref, "y_ref");
+    for (const BigVector<double>* f : {&team.fx, &team.fy, &team.tq}) {
+      ASSERT_EQ(f->size(), team.col.size());
+      for (double v : *f) ASSERT_EQ(v, 0.0);
+    }
+  }
+  // each column's entries in increasing entry order, all across blocks
+  for (size_t j = 0; j < g.size(); ++j)
+    for (uint32_t q = alone.trow[j]; q < alone.trow[j + 1]; ++q) {
+      ASSERT_EQ(alone.col[alone.tk[q]], j);
+      ASSERT_FALSE(NeighborList::same_block(alone.owner[alone.tk[q]], static_cast<uint32_t>(j)));
+      if (q > alone.trow[j]) ASSERT_LT(alone.tk[q - 1], alone.tk[q]);
+    }
+}
+
 // grains one to a cell, in random slots, on a grid of nx x ny cells of 1 cm;
 // the order bin() gives, as (cx, cy) of each slot in turn
 std::vector<std::pair<int, int>> binned_cells(int nx, int ny, uint64_t seed) {

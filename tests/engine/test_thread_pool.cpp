@@ -28,6 +28,33 @@ TEST(ThreadPool, EveryThreadRunsEachJobOnce) {
   EXPECT_EQ(none.size(), 1);
 }
 
+// rest(): the workers go to sleep instead of spinning, and the next run
+// wakes them; runs with barriers between rests stay whole
+TEST(ThreadPool, RestedWorkersSleepAndTheNextRunWakesThem) {
+  ThreadPool pool(3);
+  std::vector<int> hits(3, 0);
+  for (int r = 0; r < 200; ++r) {
+    pool.run([&](int t) {
+      pool.barrier(t);
+      ++hits[static_cast<size_t>(t)];
+    });
+    EXPECT_FALSE(pool.resting());
+    pool.rest();
+    EXPECT_TRUE(pool.resting());
+    if (r % 50 == 0) {
+      // both workers asleep, long before a spin would have ended on its own
+      // time on a loaded machine too (the deadline only bounds a failure)
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (pool.asleep() < 2 && std::chrono::steady_clock::now() < until)
+        std::this_thread::yield();
+      EXPECT_EQ(pool.asleep(), 2) << r;
+    }
+  }
+  pool.run([&](int t) { ++hits[static_cast<size_t>(t)]; });
+  EXPECT_FALSE(pool.resting());
+  for (int h : hits) EXPECT_EQ(h, 201);
+}
+
 TEST(ThreadPool, BarriersOrderThePhasesOfARun) {
   for (int threads : {2, 3, 4}) {
     ThreadPool pool(threads);
