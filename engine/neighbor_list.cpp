@@ -53,8 +53,11 @@ void NeighborList::bin(const Grains& g) {
   cell_start.assign(ncell + 1, 0);
   auto& cell_of = s_cell_of;
   cell_of.resize(n);
+  s_cx.resize(n);
+  s_cy.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    cell_of[i] = static_cast<uint32_t>(grid.cell_of(g.x[i], g.y[i]));
+    grid.cell_xy(g.x[i], g.y[i], s_cx[i], s_cy[i]);
+    cell_of[i] = static_cast<uint32_t>(s_cy[i] * grid.nx + s_cx[i]);
     ++cell_start[cell_of[i] + 1];
   }
   for (size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
@@ -144,16 +147,8 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   const auto& wstaged = s_wstaged;
 
   // cell of each slot, from the binning
-  auto& cx = s_cx;
-  auto& cy = s_cy;
-  cx.resize(n);
-  cy.resize(n);
-  for (size_t c = 0; c < ncell; ++c) {
-    for (uint32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
-      cx[cell_items[q]] = static_cast<int>(c % nx);
-      cy[cell_items[q]] = static_cast<int>(c / nx);
-    }
-  }
+  const auto& cx = s_cx;
+  const auto& cy = s_cy;
 
   // the rows: each grain's partners in its own and the eight neighbouring
   // cells, rows of contiguous grains on each thread into its own part, the

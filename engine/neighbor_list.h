@@ -34,11 +34,16 @@ class ThreadPool;
 struct CellGrid {
   double x_min = 0, y_min = 0, cell = 1;  // cm
   int nx = 1, ny = 1;
-  int cell_of(double x, double y) const {
-    int cx = static_cast<int>((x - x_min) / cell);
-    int cy = static_cast<int>((y - y_min) / cell);
+  // the cell's column and row
+  void cell_xy(double x, double y, int& cx, int& cy) const {
+    cx = static_cast<int>((x - x_min) / cell);
+    cy = static_cast<int>((y - y_min) / cell);
     cx = cx < 0 ? 0 : (cx >= nx ? nx - 1 : cx);
     cy = cy < 0 ? 0 : (cy >= ny ? ny - 1 : cy);
+  }
+  int cell_of(double x, double y) const {
+    int cx, cy;
+    cell_xy(x, y, cx, cy);
     return cy * nx + cx;
   }
 };
@@ -103,7 +108,7 @@ struct NeighborList {
   std::vector<uint32_t> s_cell_of, s_fill, s_slot_of_id, s_stage_row, s_wstage_row, s_map;
   std::vector<std::pair<uint32_t, Staged>> s_tmp;
   std::vector<Staged> s_staged, s_wstaged;
-  std::vector<int> s_cx, s_cy;
+  std::vector<int> s_cx, s_cy;   // bin(): the cell column and row of each slot
   struct RowPart {
     BigVector<uint32_t> col;
     BigVector<double> ds;
