@@ -5,7 +5,9 @@
 // "madvise" honours) before its pages are first touched: a large hopper's
 // step streams a dozen such arrays and looks up its neighbours' entries in
 // them, and with 4 KiB pages it spends part of that on page-table walks.
-// Smaller arrays come from the ordinary allocator.
+// Smaller arrays start on a cache line (64 bytes): a thread of the team
+// owns whole blocks of 256 grains, so that with the array on a line no
+// line holds two threads' grains, which both would write every step.
 #pragma once
 
 #include <sys/mman.h>
@@ -23,6 +25,7 @@ template <class T>
 struct BigAllocator {
   using value_type = T;
   static constexpr size_t kHuge = size_t{2} << 20;   // bytes, one huge page
+  static constexpr size_t kLine = 64;                 // bytes, a cache line
 
   BigAllocator() = default;
   template <class U>
@@ -32,7 +35,7 @@ struct BigAllocator {
     if (n > (static_cast<size_t>(PTRDIFF_MAX) - kHuge) / sizeof(T))
       throw std::bad_array_new_length();
     const size_t bytes = n * sizeof(T);
-    if (bytes < kHuge) return std::allocator<T>{}.allocate(n);
+    if (bytes < kHuge) return static_cast<T*>(::operator new(bytes, std::align_val_t{kLine}));
     const size_t whole = (bytes + kHuge - 1) / kHuge * kHuge;
     void* p = std::aligned_alloc(kHuge, whole);
     if (p == nullptr) throw std::bad_alloc();
@@ -40,7 +43,7 @@ struct BigAllocator {
     return static_cast<T*>(p);
   }
   void deallocate(T* p, size_t n) noexcept {
-    if (n * sizeof(T) < kHuge) std::allocator<T>{}.deallocate(p, n);
+    if (n * sizeof(T) < kHuge) ::operator delete(p, std::align_val_t{kLine});
     else std::free(p);
   }
   template <class U>

@@ -1,6 +1,6 @@
 // BigVector: the engine's large arrays on 2 MiB boundaries, marked for
-// transparent huge pages; small ones from the ordinary allocator; either
-// holds what a std::vector holds.
+// transparent huge pages; small ones on a cache line; either holds what a
+// std::vector holds.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -42,6 +42,26 @@ TEST(BigVector, LargeArraysStartOnAHugePageAndAreMarkedForHugePages) {
     ASSERT_FALSE(flags.empty());
     EXPECT_NE(flags.find(" hg"), std::string::npos) << flags;
   }
+}
+
+// small arrays start on a cache line, whatever the allocations before them,
+// so that the team's blocks of grains (256 of them, 2 KiB of doubles) share
+// no line
+TEST(BigVector, SmallArraysStartOnACacheLine) {
+  std::vector<BigVector<double>> d;
+  std::vector<BigVector<float>> f;
+  std::vector<BigVector<uint32_t>> u;
+  for (size_t n : {1u, 3u, 17u, 255u, 1500u, 4099u, 100000u}) {
+    d.emplace_back(n, 2.5);
+    f.emplace_back(n);
+    u.emplace_back(n);
+    for (const void* p : {static_cast<const void*>(d.back().data()),
+                          static_cast<const void*>(f.back().data()),
+                          static_cast<const void*>(u.back().data())})
+      EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % 64, 0u) << n;
+    EXPECT_EQ(d.back()[n - 1], 2.5);
+  }
+  static_assert(BigAllocator<double>::kLine == 64);
 }
 
 TEST(BigVector, HoldsWhatAVectorHoldsThroughGrowthCopiesAndSwaps) {
