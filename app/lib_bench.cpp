@@ -57,22 +57,31 @@ std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
 
 int64_t default_window_steps(int64_t particles) { return particles <= 5000 ? 30000 : 10000; }
 
-BenchResult time_steps(Simulation& sim, int64_t steps) {
+namespace {
+
+// Steps `sim` in batches of 100 until it has done `steps` steps or, with a
+// stop flag, until the flag is set (and sets it when its own steps are done).
+BenchResult time_until(Simulation& sim, int64_t steps, std::atomic<bool>* stop) {
   BenchResult r;
   double grains = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  while (r.steps < steps) {
+  while (stop != nullptr ? !stop->load(std::memory_order_relaxed) : r.steps < steps) {
     for (int k = 0; k < 100; ++k) {
       grains += static_cast<double>(sim.in_hopper());
       sim.step();
     }
     r.steps += 100;
+    if (stop != nullptr && r.steps >= steps) stop->store(true, std::memory_order_relaxed);
   }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.particle_steps_per_s = grains / r.wall_s;
   r.mean_grains = grains / static_cast<double>(r.steps);
   return r;
 }
+
+}  // namespace
+
+BenchResult time_steps(Simulation& sim, int64_t steps) { return time_until(sim, steps, nullptr); }
 
 double concurrent_capacity(int64_t particles, int copies, int64_t steps,
                            const std::vector<std::string>& sets) {
@@ -88,22 +97,10 @@ double concurrent_capacity(int64_t particles, int copies, int64_t steps,
   std::vector<std::thread> team;
   for (int c = 0; c < copies; ++c)
     team.emplace_back([&, c] {
-      Simulation& sim = *sims[static_cast<size_t>(c)];
       started.fetch_add(1);
       while (started.load() < copies) std::this_thread::yield();
-      double grains = 0;
-      int64_t done = 0;
-      const auto t0 = std::chrono::steady_clock::now();
-      while (!stop.load(std::memory_order_relaxed)) {
-        for (int k = 0; k < 100; ++k) {
-          grains += static_cast<double>(sim.in_hopper());
-          sim.step();
-        }
-        done += 100;
-        if (done >= steps) stop.store(true, std::memory_order_relaxed);
-      }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rate[static_cast<size_t>(c)] = grains / wall;
+      rate[static_cast<size_t>(c)] =
+          time_until(*sims[static_cast<size_t>(c)], steps, &stop).particle_steps_per_s;
     });
   for (auto& t : team) t.join();
   double sum = 0;

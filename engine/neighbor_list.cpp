@@ -299,7 +299,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     row[i + 1] += row[i];
     wrow[i + 1] += wrow[i];
   }
-  index_entries(g, T > 1 ? pool : nullptr, &g);   // and x_ref, y_ref
+  index_entries(g, pool, &g);   // and x_ref, y_ref
   ++builds;
 }
 
@@ -368,7 +368,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
   trow.assign(n + 1, 0);
-  s_fill_of.resize(n);
+  s_fill.resize(n);
   block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
   // on a team, thread t takes the grains the force phase gives it (whole
   // blocks, team_first): their rows, and their columns in the transposed
@@ -440,7 +440,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     for (int u = 0; u < t; ++u) offset += s_count[static_cast<size_t>(u)];
     for (size_t i = b; i < e; ++i) ptrow[i + 1] += offset;
     // (ptrow[b] is offset: the last of the thread before, or 0)
-    uint32_t* __restrict fill = s_fill_of.data();
+    uint32_t* __restrict fill = s_fill.data();
     for (size_t i = b; i < e; ++i) fill[i] = i == b ? offset : ptrow[i];
     uint32_t* __restrict ptk = tk.data();
     for (int u = 0; u < t; ++u)

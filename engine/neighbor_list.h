@@ -117,7 +117,7 @@ struct NeighborList {
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
   std::vector<std::vector<uint32_t>> s_spill;   // index_entries: entries into a later thread's columns
-  std::vector<uint32_t> s_count, s_fill_of;
+  std::vector<uint32_t> s_count;
   // the list before a build (its springs carried over by slot), and the
   // arrays of the one before it, whose room the build reuses
   BigVector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;
