@@ -8,10 +8,13 @@
 // slots, and a thread of the force phase owns whole blocks: the force of a
 // touching pair whose grains share a block is added to both grains at once,
 // in entry order; a pair across blocks adds its force to the row grain and
-// leaves it in the entry for the partner, whose gather phase subtracts its
-// column (the transposed index holds only these entries) in entry order and
-// clears the entries. So no two threads write the same memory and
-// every sum has the same order however the blocks are split.
+// subtracts it from the partner's column sum (a sum of its own, from +0 in
+// entry order, added to the grain's in the gather phase), except where the
+// partner's block takes column entries from another thread's rows: there it
+// leaves the force in the entry, and the partner's gather sums its column
+// (the transposed index holds only the entries across blocks) from +0 in
+// entry order, then clears the entries. So no two threads write the same
+// memory and every sum has the same order however the blocks are split.
 //
 // The spring δs of a contact is the same number seen from either grain (both
 // the tangent and the relative velocity change sign when i and j swap), so a
@@ -70,8 +73,10 @@ struct NeighborList {
   BigVector<double> R;           // cm, d_i/2 + d_j/2 of each entry
   BigVector<double> ds;          // cm, tangential spring
   // g cm/s²: force on the row grain of a touching pair across blocks (the
-  // partner gets minus), from the force phase to the partner's gather, which
-  // clears it: zero between steps, and always zero for pairs in a block
+  // partner gets minus) where the partner's block takes column entries from
+  // another thread's rows, from the force phase to the partner's gather,
+  // which clears it: zero between steps, and always zero for pairs in a
+  // block (and for the others, whose force goes to the partner's column sum)
   BigVector<double> fx, fy;
   BigVector<double> tq;          // g cm/s² (times cm below): F_t of such a pair, for torques
   BigVector<uint32_t> trow;      // n+1: transposed index, entries across blocks where a grain is partner

@@ -186,8 +186,11 @@ void Simulation::init_common() {
   // accelerations of the initial state, so that the first half kick has them
   const size_t n = g_.size();
   row_tq_.resize(n);
+  col_fx_.resize(n);
+  col_fy_.resize(n);
+  col_tq_.resize(n);
   compute_forces(0, n);
-  gather_and_kick(0, n, 0.0);
+  gather_and_kick(0, n, 0.0, false);
 }
 
 // ---------------------------------------------------------------------------
@@ -439,6 +442,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ptq = L.tq.data();
   double* __restrict wds = L.wds.data();
   double* __restrict rtq = row_tq_.data();
+  double* __restrict cfx = col_fx_.data();
+  double* __restrict cfy = col_fy_.data();
+  double* __restrict ctq = col_tq_.data();
+  const uint32_t* __restrict first_row = L.block_first_row.data();
 
   // Most listed pairs do not touch (the list holds every pair within the
   // skin, and these stiff grains touch briefly). So the entries are scanned
@@ -503,7 +510,11 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // then the grain pairs of the block's rows: each touching pair's force
   // added to the row grain's sums, after its wall forces, in entry order,
   // and subtracted from the partner's there too when it is of the same
-  // block; across blocks, left in the entry for the partner's gather
+  // block; across blocks, subtracted from the partner's column sums (a
+  // sum apart from ax, ay, in entry order), or, where the partner's block
+  // takes column entries from another thread's rows, left in the entry for
+  // the partner's gather, which sums its column's entries in entry order:
+  // the same sum either way, for any split of the blocks
   const auto pair_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -524,16 +535,18 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
+      const bool by_entry =
+          !same && (j >= end || first_row[j >> NeighborList::kBlockShift] < begin);
       pds[k] = s[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
       if (kRotation) rtq[i] += ft[q];
-      *(same ? ax + j : &sink_x) -= fx[q];
-      *(same ? ay + j : &sink_y) -= fy[q];
-      if (kRotation) *(same ? rtq + j : &sink_t) += ft[q];
-      pfx[k] = same ? 0.0 : fx[q];
-      pfy[k] = same ? 0.0 : fy[q];
-      if (kRotation) ptq[k] = same ? 0.0 : ft[q];
+      *(same ? ax + j : by_entry ? &sink_x : cfx + j) -= fx[q];
+      *(same ? ay + j : by_entry ? &sink_y : cfy + j) -= fy[q];
+      if (kRotation) *(same ? rtq + j : by_entry ? &sink_t : ctq + j) += ft[q];
+      pfx[k] = by_entry ? fx[q] : 0.0;
+      pfy[k] = by_entry ? fy[q] : 0.0;
+      if (kRotation) ptq[k] = by_entry ? ft[q] : 0.0;
     }
   };
   for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
@@ -594,7 +607,7 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
   return mx;
 }
 
-void Simulation::gather_and_kick(size_t b, size_t e, double half) {
+void Simulation::gather_and_kick(size_t b, size_t e, double half, bool by_entries) {
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
@@ -602,23 +615,45 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   double* __restrict pfx = L.fx.data();
   double* __restrict pfy = L.fy.data();
   double* __restrict ptq = L.tq.data();
+  double* __restrict cfx = col_fx_.data();
+  double* __restrict cfy = col_fy_.data();
+  double* __restrict ctq = col_tq_.data();
   double* __restrict ax = g_.ax.data();
   double* __restrict ay = g_.ay.data();
   double* __restrict vx = g_.vx.data();
   double* __restrict vy = g_.vy.data();
   const double* __restrict inv_m = g_.inv_m.data();
   const double gx = gx_, gy = gy_;
-  uint32_t q = trow[b];
-  for (size_t i = b; i < e; ++i) {
-    // the wall forces and the pair forces of the grain's block are already
-    // in ax, ay; the entries across blocks are cleared for the next step
-    double fx = ax[i], fy = ay[i];
-    for (const uint32_t q_end = trow[i + 1]; q < q_end; ++q) {
-      const uint32_t k = tk[q];
-      fx -= pfx[k];
-      fy -= pfy[k];
-      pfx[k] = pfy[k] = 0.0;
+  // the wall forces and the pair forces of the grain's block are in ax, ay;
+  // the pairs across blocks in its column sums, or in the entries of its
+  // column (summed here, from +0 in entry order, as the force phase sums
+  // the column sums); both cleared for the next step
+  if (by_entries) {
+    uint32_t q = trow[b];
+    for (size_t i = b; i < e; ++i) {
+      double cx = 0.0, cy = 0.0;
+      for (const uint32_t q_end = trow[i + 1]; q < q_end; ++q) {
+        const uint32_t k = tk[q];
+        cx -= pfx[k];
+        cy -= pfy[k];
+        pfx[k] = pfy[k] = 0.0;
+      }
+      cfx[i] = cx;
+      cfy[i] = cy;
     }
+    if (rot)
+      for (size_t i = b; i < e; ++i) {
+        double ct = 0.0;
+        for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
+          ct += ptq[tk[q]];
+          ptq[tk[q]] = 0.0;
+        }
+        ctq[i] = ct;
+      }
+  }
+  for (size_t i = b; i < e; ++i) {
+    const double fx = ax[i] + cfx[i], fy = ay[i] + cfy[i];
+    cfx[i] = cfy[i] = 0.0;
     const double ai = gx + fx * inv_m[i], bi = gy + fy * inv_m[i];
     ax[i] = ai;
     ay[i] = bi;
@@ -628,11 +663,8 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half) {
   if (rot) {
     const double* __restrict rtq = row_tq_.data();
     for (size_t i = b; i < e; ++i) {
-      double tq = rtq[i];
-      for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
-        tq += ptq[tk[q]];
-        ptq[tk[q]] = 0.0;
-      }
+      const double tq = rtq[i] + ctq[i];
+      ctq[i] = 0.0;
       g_.alpha[i] = (0.5 * g_.d[i] * tq + g_.alpha[i]) * g_.inv_I[i];
       g_.omega[i] += half * g_.alpha[i];
     }
@@ -698,7 +730,8 @@ void Simulation::step() {
     const auto gather_blocks = [&](bool own_rows_only) {
       for (size_t i = b; i < e; i += NeighborList::kBlock) {
         const bool own = nl_.block_first_row[i >> NeighborList::kBlockShift] >= b;
-        if (own == own_rows_only) gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half);
+        if (own == own_rows_only)
+          gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, !own);
       }
     };
     gather_blocks(true);
@@ -706,6 +739,11 @@ void Simulation::step() {
     gather_blocks(false);
   };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
+  if (col_fx_.size() < n) {                    // (zero between steps)
+    col_fx_.resize(n);
+    col_fy_.resize(n);
+    col_tq_.resize(n);
+  }
   // the team or alone (set_adaptive_team): probes at the start of a period
   const int64_t k = team_clock_;
   team_clock_ = (team_clock_ + 1) % kTeamPeriod;
@@ -725,7 +763,7 @@ void Simulation::step() {
     block_max_[0] = kick_drift(0, n, &block_below_[0]);
     if (list_expired()) rebuild();
     compute_forces(0, n);
-    gather_and_kick(0, n, half);
+    gather_and_kick(0, n, half, false);
   } else {
     // one wake of the team for the step: drift, a barrier, and unless the
     // list has to be rebuilt first (by the caller, the team helping), the

@@ -145,7 +145,8 @@ class Simulation {
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
-  void gather_and_kick(size_t begin, size_t end, double half_dt);
+  // (by_entries: the blocks' columns from the entries, not the column sums)
+  void gather_and_kick(size_t begin, size_t end, double half_dt, bool by_entries);
   void handle_outflow();
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);
@@ -157,6 +158,11 @@ class Simulation {
   WallGrains w_;
   std::vector<double> wvx_, wvy_;   // cm/s, wall grain velocities
   std::vector<double> row_tq_;      // g cm/s², per grain: F_t summed over its row (force to gather phase)
+  // g cm/s², per grain: the pair forces across blocks where it is the
+  // column (minus F for cx, cy; F_t for the torque), summed in entry order
+  // by the force phase (or, on a team, the gather from the entries); zero
+  // between steps
+  BigVector<double> col_fx_, col_fy_, col_tq_;
   Grains g_;
   NeighborList nl_;
   std::unique_ptr<ThreadPool> pool_;

@@ -283,3 +283,50 @@ TEST(Contact, BatchKernelIsTheScalarLawBitForBit) {
     }
   }
 }
+
+TEST(Contact, AGasOfManyBlocksKeepsItsMomentumOnAnyTeam) {
+  // Every pair force goes to both grains, F and −F: to both at once within a
+  // block of slots, and across blocks through the partner's column sum or,
+  // on a team, the list's entries. A force lost, counted twice or left over
+  // for the next step moves the total momentum; summed in any order the two
+  // halves cancel to rounding. A lattice 104 x 120 grains, wider and taller
+  // than a tile of cells, compressed a little, with random velocities; no
+  // gravity, no walls, no rotation.
+  for (int threads : {1, 2, 3}) {
+    Params p;
+    p.run.threads = threads;
+    p.contact.gamma_hz = 0;
+    Scene scene;
+    Rng rng(23, 4);
+    for (int r = 0; r < 120; ++r)
+      for (int c = 0; c < 104; ++c) {
+        Scene::Grain g;
+        g.d = kD * rng.uniform(0.9, 1.0);
+        g.x = (c + 0.5 * (r % 2)) * 0.93 * kD;
+        g.y = r * 0.82 * kD;
+        g.vx = rng.uniform(-10.0, 10.0);
+        g.vy = rng.uniform(-10.0, 10.0);
+        scene.grains.push_back(g);
+      }
+    Simulation sim(p, scene);
+    sim.set_adaptive_team(false);   // every step on the team
+    const auto momentum = [&](double& px, double& py, double& scale) {
+      const Grains& g = sim.grains();
+      px = py = scale = 0;
+      for (size_t i = 0; i < g.size(); ++i) {
+        px += g.m[i] * g.vx[i];
+        py += g.m[i] * g.vy[i];
+        scale += g.m[i] * (std::fabs(g.vx[i]) + std::fabs(g.vy[i]));
+      }
+    };
+    double px0, py0, s0;
+    momentum(px0, py0, s0);
+    sim.run(300);
+    double px, py, s;
+    momentum(px, py, s);
+    EXPECT_GT(sim.contact_count(), 5000) << threads;
+    EXPECT_GT(s, 0.5 * s0);
+    EXPECT_NEAR(px, px0, 1e-12 * s0) << threads << " threads";
+    EXPECT_NEAR(py, py0, 1e-12 * s0) << threads << " threads";
+  }
+}
