@@ -85,6 +85,13 @@ struct NeighborList {
   // (UINT32_MAX: none), so that a thread can gather first the blocks whose
   // columns come from its own rows only
   BigVector<uint32_t> block_first_row;
+  // whether the block of `slot` takes column entries only from rows at or
+  // after slot b: on a team, from its own thread's rows (b, that thread's
+  // first slot) and no other's. Such a block's grains gather their column
+  // sums; the others, their column's entries
+  bool columns_from_rows_after(size_t slot, size_t b) const {
+    return block_first_row[slot >> kBlockShift] >= b;
+  }
   // grain-wall pairs, CSR by grain slot
   BigVector<uint32_t> wrow;      // n+1
   BigVector<uint32_t> wcol;      // wall grain index

@@ -445,7 +445,6 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict cfx = col_fx_.data();
   double* __restrict cfy = col_fy_.data();
   double* __restrict ctq = col_tq_.data();
-  const uint32_t* __restrict first_row = L.block_first_row.data();
 
   // Most listed pairs do not touch (the list holds every pair within the
   // skin, and these stiff grains touch briefly). So the entries are scanned
@@ -535,8 +534,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
-      const bool by_entry =
-          !same && (j >= end || first_row[j >> NeighborList::kBlockShift] < begin);
+      const bool by_entry = !same && (j >= end || !L.columns_from_rows_after(j, begin));
       pds[k] = s[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
@@ -729,7 +727,7 @@ void Simulation::step() {
     const uint32_t forces_done = pool_->arrive(t);
     const auto gather_blocks = [&](bool own_rows_only) {
       for (size_t i = b; i < e; i += NeighborList::kBlock) {
-        const bool own = nl_.block_first_row[i >> NeighborList::kBlockShift] >= b;
+        const bool own = nl_.columns_from_rows_after(i, b);
         if (own == own_rows_only)
           gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, !own);
       }
