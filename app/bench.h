@@ -24,6 +24,30 @@ namespace hopper {
 std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
                                                 const std::vector<std::string>& sets = {});
 
+// A freshly filled fig1 hopper of `particles` grains, open (the grains
+// falling into the wedge and packing), on `threads` threads: the size
+// curve's scenario (`hopper bench --curve`), which needs no settling and so
+// reaches sizes where settling would take hours. `sets` as above.
+std::unique_ptr<Simulation> make_fresh_hopper(int64_t particles, int threads,
+                                              const std::vector<std::string>& sets = {});
+
+// The fig1 preset at `particles` grains with `sets` applied and checked:
+// what both scenarios start from (throws ParamError on a bad override or a
+// size this machine cannot hold).
+Params bench_params(int64_t particles, const std::vector<std::string>& sets);
+
+// This process's resident memory now, bytes (0 where the system does not
+// tell), after handing the allocator's free memory back to the system, so
+// that a difference of two readings is what was allocated and touched in
+// between.
+double resident_bytes();
+
+// The most resident memory this process has had since the last call of
+// reset_peak_resident(), bytes (0 where the system does not tell, or cannot
+// reset the peak: /proc/self/clear_refs).
+void reset_peak_resident();
+double peak_resident_bytes();
+
 // Steps timed per run by default: the windows the LAMMPS peer is timed over
 // (tests/bench/lammps): 30,000 steps up to 5,000 grains, 10,000 above.
 int64_t default_window_steps(int64_t particles);

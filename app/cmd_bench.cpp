@@ -14,6 +14,9 @@ namespace {
 
 // the machine's capacity is measured for copies of at most this many grains in all
 constexpr int64_t kCapacityGrains = 4000000;
+// --curve: steps timed per run by default, and steps before them untimed
+constexpr int64_t kCurveSteps = 1000;
+constexpr int kCurveWarmup = 100;
 
 struct BenchArgs {
   std::vector<int> threads;
@@ -21,11 +24,75 @@ struct BenchArgs {
   int64_t steps = 0;   // 0: default_window_steps
   std::vector<std::string> sets;
   int repeats = 3;
+  bool curve = false;
 };
 
+// the median of `v` (not empty)
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// --curve: particle-steps per second against N on a fresh fill, the cost of
+// a grain-step against the first size's, and the resident memory a grain
+int curve_command(const BenchArgs& a) {
+  const int64_t steps = a.steps > 0 ? a.steps : kCurveSteps;
+  std::printf("hopper bench --curve: fig1 hopper freshly filled (loose grains falling into\n"
+              "the wedge), open, steps only (no measurements), %lld steps timed after %d;\n"
+              "the sizes take turns, a run each a round, median of %d runs; 'cost vs first'\n"
+              "is the median over the rounds of the time a grain-step takes against the same\n"
+              "round's first size (1.00 everywhere: cost linear in N); 'bytes/grain' is the\n"
+              "process's resident memory grown from before the hopper is made to after its\n"
+              "steps, and 'peak/grain' the most it grew to on the way (the fill and the\n"
+              "list builds), over the grains (first round; - where the system does not tell)\n",
+              static_cast<long long>(steps), kCurveWarmup, a.repeats);
+  std::printf("%10s %8s %8s %14s %18s %14s %14s %12s %11s\n", "particles", "threads", "steps",
+              "median p-st/s", "min..max", "ns/grain-step", "cost vs first", "bytes/grain",
+              "peak/grain");
+  for (int t : a.threads) {
+    std::vector<std::vector<BenchResult>> runs(a.particles.size());
+    std::vector<double> bytes(a.particles.size(), 0.0), peak(a.particles.size(), 0.0);
+    for (int r = 0; r < a.repeats; ++r) {
+      for (size_t k = 0; k < a.particles.size(); ++k) {
+        const double n = static_cast<double>(a.particles[k]);
+        reset_peak_resident();
+        const double before = resident_bytes();
+        auto sim = make_fresh_hopper(a.particles[k], t, a.sets);
+        time_steps(*sim, kCurveWarmup);
+        runs[k].push_back(time_steps(*sim, steps));
+        if (r == 0 && before > 0) {
+          bytes[k] = (resident_bytes() - before) / n;
+          const double top = peak_resident_bytes();
+          peak[k] = top > 0 ? (top - before) / n : 0;
+        }
+      }
+    }
+    for (size_t k = 0; k < a.particles.size(); ++k) {
+      std::vector<double> speed, cost;
+      for (int r = 0; r < a.repeats; ++r) {
+        speed.push_back(runs[k][static_cast<size_t>(r)].particle_steps_per_s);
+        cost.push_back(runs[0][static_cast<size_t>(r)].particle_steps_per_s /
+                       runs[k][static_cast<size_t>(r)].particle_steps_per_s);
+      }
+      const double med = median(speed);
+      char mem[32] = "-", top[32] = "-";
+      if (bytes[k] > 0) std::snprintf(mem, sizeof mem, "%.0f", bytes[k]);
+      if (peak[k] > 0) std::snprintf(top, sizeof top, "%.0f", peak[k]);
+      std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %14.2f %14.2f %12s %11s\n",
+                  static_cast<long long>(a.particles[k]), t, static_cast<long long>(steps), med,
+                  *std::min_element(speed.begin(), speed.end()),
+                  *std::max_element(speed.begin(), speed.end()), 1e9 / med, median(cost), mem, top);
+    }
+    std::fflush(stdout);
+  }
+  return kExitOk;
+}
+
 int bench_command(BenchArgs a) {
-  if (a.threads.empty()) a.threads = {1, 2};
-  if (a.particles.empty()) a.particles = {1500, 50000};
+  if (a.threads.empty()) a.threads = a.curve ? std::vector<int>{1} : std::vector<int>{1, 2};
+  if (a.particles.empty())
+    a.particles = a.curve ? std::vector<int64_t>{1000, 10000, 100000, 1000000}
+                          : std::vector<int64_t>{1500, 50000};
   for (int t : a.threads)
     if (t < 1 || t > 256) throw UsageError("--threads " + std::to_string(t) + ": allowed 1..256");
   for (int64_t n : a.particles)
@@ -35,12 +102,9 @@ int bench_command(BenchArgs a) {
     throw UsageError("--steps " + std::to_string(a.steps) +
                      ": allowed a multiple of 100 in 100..100000000 (0: the default windows)");
   if (a.repeats < 1 || a.repeats > 100) throw UsageError("--repeats: allowed 1..100");
-  {
-    // bad overrides are refused before any work
-    Params p = load_preset("fig1");
-    for (const auto& s : a.sets) apply_override(p, s);
-    validate(p);
-  }
+  // bad overrides, and sizes the machine cannot hold, are refused before any work
+  for (int64_t n : a.particles) bench_params(n, a.sets);
+  if (a.curve) return curve_command(a);
   std::printf("hopper bench: fig1 hopper settled behind the gate, then discharging;\n"
               "every run starts from the same settled state, median of %d runs; the thread\n"
               "counts take turns, a run each a round, and 'vs first' is the median over the\n"
@@ -116,6 +180,11 @@ CommandRegistrar reg(60, [](CLI::App& root) {
                 "e.g. run.skin_d0=0.4");
   c->add_option("--repeats", args->repeats,
                 "Rounds: each thread count runs once a round; medians are reported (default 3)");
+  c->add_flag("--curve", args->curve,
+              "The size curve instead: a fresh fill at each --particles (default 1000 10000 "
+              "100000 1000000), --threads (default 1), steps only (default 1000 steps a run); "
+              "particle-steps/s, the cost of a grain-step against the first size, and "
+              "resident memory a grain");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });
 

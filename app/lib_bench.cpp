@@ -1,6 +1,12 @@
+#include <malloc.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -8,14 +14,13 @@
 #include "app/bench.h"
 #include "app/preset_io.h"
 #include "engine/checkpoint.h"
+#include "engine/memory_estimate.h"
 
 namespace hopper {
 namespace {
 
 std::string settle(int64_t particles, const std::vector<std::string>& sets) {
-  Params p = load_preset("fig1");
-  p.particles.count = particles;
-  for (const auto& s : sets) apply_override(p, s);
+  Params p = bench_params(particles, sets);
   // the settling is not timed: as many threads as the machine has (the
   // state reached does not depend on it)
   p.run.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -40,6 +45,60 @@ std::string settle(int64_t particles, const std::vector<std::string>& sets) {
 }
 
 }  // namespace
+
+Params bench_params(int64_t particles, const std::vector<std::string>& sets) {
+  Params p = load_preset("fig1");
+  p.particles.count = particles;
+  for (const auto& s : sets) apply_override(p, s);
+  validate(p);
+  check_memory_fits(p, 0);
+  return p;
+}
+
+std::unique_ptr<Simulation> make_fresh_hopper(int64_t particles, int threads,
+                                              const std::vector<std::string>& sets) {
+  Params p = bench_params(particles, sets);
+  p.run.threads = threads;
+  return std::make_unique<Simulation>(p);
+}
+
+namespace {
+
+// a "Name:   123 kB" line of /proc/self/status, bytes (0: not there)
+double status_bytes(const char* name) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0;
+  const size_t len = std::strlen(name);
+  char line[256];
+  double out = 0;
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, name, len) == 0 && line[len] == ':') {
+      out = std::strtod(line + len + 1, nullptr) * 1024.0;   // the kernel writes kB
+      break;
+    }
+  }
+  std::fclose(f);
+  return out;
+}
+
+bool peak_reset = false;   // whether the last reset_peak_resident() took
+
+}  // namespace
+
+double resident_bytes() {
+  ::malloc_trim(0);
+  return status_bytes("VmRSS");
+}
+
+void reset_peak_resident() {
+  ::malloc_trim(0);
+  // "5" resets the peak resident size (Linux 4.0 and later)
+  std::FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  peak_reset = f != nullptr && std::fputs("5", f) >= 0;
+  if (f != nullptr && std::fclose(f) != 0) peak_reset = false;
+}
+
+double peak_resident_bytes() { return peak_reset ? status_bytes("VmHWM") : 0; }
 
 std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
                                                 const std::vector<std::string>& sets) {

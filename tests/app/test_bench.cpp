@@ -102,6 +102,56 @@ TEST(Bench, MachineCapacityIsNotMeasuredBeyondTheCores) {
   EXPECT_NE(e.out.find("'machine'"), std::string::npos) << e.out;   // the column explained
 }
 
+// --curve: a row per size and thread count; the first size's cost 1.00,
+// the time a grain-step takes the inverse of the speed, the memory a grain
+struct CurveRow {
+  long long particles = 0, threads = 0, steps = 0;
+  double median = 0, ns = 0, cost = 0;
+  std::string bytes, peak;
+};
+
+std::vector<CurveRow> curve_rows(const std::string& out) {
+  std::vector<CurveRow> r;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream f(line);
+    CurveRow row;
+    std::string range;
+    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> row.ns >>
+        row.cost >> row.bytes >> row.peak)
+      r.push_back(row);
+  }
+  return r;
+}
+
+TEST(Bench, CurvePrintsSpeedCostAndMemoryAgainstTheFirstSize) {
+  const Exec e = bench("--curve --particles 300 1200 --threads 1 2 --repeats 2 --steps 200");
+  ASSERT_EQ(e.rc, 0) << e.err;
+  EXPECT_NE(e.out.find("cost vs first"), std::string::npos) << e.out;
+  const std::vector<CurveRow> r = curve_rows(e.out);
+  ASSERT_EQ(r.size(), 4u) << e.out;
+  const long long sizes[] = {300, 1200, 300, 1200}, threads[] = {1, 1, 2, 2};
+  for (size_t k = 0; k < r.size(); ++k) {
+    EXPECT_EQ(r[k].particles, sizes[k]) << e.out;
+    EXPECT_EQ(r[k].threads, threads[k]) << e.out;
+    EXPECT_EQ(r[k].steps, 200);
+    ASSERT_GT(r[k].median, 0.0) << e.out;
+    // nanoseconds a grain-step: the median speed's inverse (printed to 3 digits)
+    EXPECT_NEAR(r[k].ns, 1e9 / r[k].median, 0.01 * r[k].ns) << e.out;
+    EXPECT_GT(r[k].cost, 0.0) << e.out;
+    // the resident memory a grain: Linux tells it; the peak is at least
+    // what is left after the run
+    ASSERT_NE(r[k].bytes, "-") << e.out;
+    const double bytes = std::stod(r[k].bytes);
+    EXPECT_GT(bytes, 0.0) << e.out;
+    if (r[k].peak != "-") {
+      EXPECT_GE(std::stod(r[k].peak), bytes) << e.out;
+    }
+  }
+  EXPECT_DOUBLE_EQ(r[0].cost, 1.0);   // each size against the same thread count's first
+  EXPECT_DOUBLE_EQ(r[2].cost, 1.0);
+}
+
 TEST(Bench, RefusesBadOptionsWithTheAllowedRange) {
   const struct {
     const char* args;
@@ -112,6 +162,9 @@ TEST(Bench, RefusesBadOptionsWithTheAllowedRange) {
       {"--steps 150", "--steps 150: allowed a multiple of 100"},
       {"--repeats 0", "--repeats: allowed 1..100"},
       {"--set contact.mu=-1", "contact.mu"},
+      {"--curve --particles 5", "--particles 5: allowed 10..5000000"},
+      {"--curve --steps 50", "--steps 50: allowed a multiple of 100"},
+      {"--curve --set particles.diameter_cm=0", "particles.diameter_cm"},
   };
   for (const auto& c : cases) {
     const Exec e = bench(c.args);

@@ -34,6 +34,32 @@ BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(10000)
 
 namespace {
 
+// The size curve (`hopper bench --curve`): a freshly filled fig1 hopper of
+// N grains, one thread, steps only, 100 steps untimed after the fill;
+// particle-steps per second against N, and the process's resident memory
+// grown over the run, bytes a grain.
+void BM_SizeCurve(benchmark::State& state) {
+  const double n = static_cast<double>(state.range(0));
+  const double before = hopper::resident_bytes();
+  auto s = hopper::make_fresh_hopper(state.range(0), 1);
+  auto& sim = *s;
+  hopper::time_steps(sim, 100);
+  double grains = 0;
+  for (auto _ : state) {
+    grains += static_cast<double>(sim.in_hopper());
+    sim.step();
+  }
+  state.counters["particle_steps_per_s"] = benchmark::Counter(grains, benchmark::Counter::kIsRate);
+  state.counters["bytes_per_grain"] = (hopper::resident_bytes() - before) / n;
+}
+
+}  // namespace
+
+BENCHMARK(BM_SizeCurve)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(1000)
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
 // The fixed cost of a step on a team: the signals of one step (a wake, the
 // two barriers between drift, forces and gather, a join) with no work in
 // between. On two threads this is what a second thread has to win back
