@@ -48,10 +48,6 @@ DensityBoxes::DensityBoxes(const BoxGrid& grid, int samples_per_frame)
   acc_.assign(grid_.cells() + 1, 0);
 }
 
-void DensityBoxes::reserve(size_t grains) {
-  idx_.reserve(grains);
-}
-
 void DensityBoxes::set_probe(double y_cm) {
   next_probe_y_ = y_cm;
   if (in_frame_ == 0) probe_y_ = y_cm;
@@ -96,13 +92,19 @@ uint32_t locate(const double* __restrict__ x, const double* __restrict__ y, size
 }  // namespace
 
 bool DensityBoxes::add_sample(const double* x, const double* y, size_t n) {
-  if (idx_.size() < n) idx_.resize(n);   // grows with the grain count only
-  probe_acc_ += locate(x, y, n, idx_.data(), grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
-                       grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
-                       probe_y_ - 0.5 * grid_.box_cm);
+  // in chunks whose boxes stay in the L1 cache between the two loops (a
+  // large hopper's boxes of every centre at once would go out to memory and
+  // back)
+  constexpr size_t kChunk = 512;
+  alignas(64) int32_t idx[kChunk];
   uint32_t* acc = acc_.data();
-  const int32_t* idx = idx_.data();
-  for (size_t i = 0; i < n; ++i) ++acc[idx[i]];
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t m = std::min(kChunk, n - b);
+    probe_acc_ += locate(x + b, y + b, m, idx, grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
+                         grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
+                         probe_y_ - 0.5 * grid_.box_cm);
+    for (size_t i = 0; i < m; ++i) ++acc[idx[i]];
+  }
   if (++in_frame_ < spf_) return false;
 
   // close the frame

@@ -12,7 +12,7 @@
 // × mean grain area / box area.
 //
 // The per-sample path is one pass over the centres with integer increments
-// and no allocation; a frame is closed every `samples_per_frame` samples.
+// and no allocation (nor scratch of its own, whatever the grain count); a frame is closed every `samples_per_frame` samples.
 // Fed from raw arrays, so that a simulation (one sample per step), a LAMMPS
 // dump (one sample per frame) and the live engine thread all use it alike.
 #pragma once
@@ -46,10 +46,6 @@ class DensityBoxes {
  public:
   DensityBoxes(const BoxGrid& grid, int samples_per_frame);
 
-  // room for this many centres per sample, so that add_sample allocates
-  // nothing (it grows its scratch once otherwise)
-  void reserve(size_t grains);
-
   // counts the centres of one sample; true when it closed a frame
   bool add_sample(const double* x_cm, const double* y_cm, size_t n);
 
@@ -81,7 +77,6 @@ class DensityBoxes {
   int spf_;
   double inv_box_;
   std::vector<uint32_t> acc_;        // centres per box over the frame being built, + a spare slot
-  std::vector<int32_t> idx_;         // scratch: each centre's box
   std::vector<float> frame_;
   uint32_t probe_acc_ = 0;
   int in_frame_ = 0;

@@ -71,7 +71,6 @@ Measurements::Measurements(const Params& p, int samples_per_frame, double sample
   block_sum_.assign(boxes_.grid().cells(), 0.0);
   column_.resize(static_cast<size_t>(boxes_.grid().rows));
   boxes_.set_probe(probe_h_d0_ * d0_);
-  boxes_.reserve(static_cast<size_t>(std::max<int64_t>(0, p.particles.count)));
   shape_ = walls_.shape_from(p);
   update_open_fraction(shape_);
 }

@@ -70,6 +70,39 @@ TEST(DensityBoxes, HandPlacedGrainsGiveExactCounts) {
   EXPECT_EQ(boxes.frames(), 1);
 }
 
+TEST(DensityBoxes, ManyCentresCountAsCellOfPlacesThem) {
+  // more centres than the sample takes at once (it works in chunks), some
+  // outside the grid and some in the probe box: every count as cell_of
+  // says, and the probe's as counted by hand
+  BoxGrid g = BoxGrid::over_container(kWidth, kHeight, kBox);
+  DensityBoxes boxes(g, 1);
+  const double probe_y = 0.375;   // the axis column's box of row 1
+  boxes.set_probe(probe_y);
+  std::vector<double> x, y;
+  uint64_t s = 12345;
+  const auto next = [&] {   // a small LCG in [0, 1)
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(s >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 5000; ++i) {
+    x.push_back(-0.8 + 1.6 * next());
+    y.push_back(-0.2 + 1.4 * next());
+  }
+  std::vector<float> want(g.cells(), 0.0f);
+  int in_probe = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const long c = g.cell_of(x[i], y[i]);
+    if (c >= 0) ++want[static_cast<size_t>(c)];
+    if (c == 1 * g.cols + g.axis_col) ++in_probe;
+  }
+  ASSERT_GT(in_probe, 0);
+  EXPECT_TRUE(boxes.add_sample(x.data(), y.data(), x.size()));
+  const auto& f = boxes.frame();
+  ASSERT_EQ(f.size(), g.cells());
+  for (size_t k = 0; k < f.size(); ++k) EXPECT_EQ(f[k], want[k]) << "box " << k;
+  EXPECT_EQ(boxes.probe_count(), static_cast<double>(in_probe));
+}
+
 TEST(DensityBoxes, FramesAverageConsecutiveSamples) {
   BoxGrid g = BoxGrid::over_container(kWidth, kHeight, kBox);
   DensityBoxes boxes(g, 4);
