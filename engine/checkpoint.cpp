@@ -581,8 +581,7 @@ struct CheckpointAccess {
     s.leaving_.clear();
     if (!s.pool_ || s.pool_->size() != static_cast<int>(s.p_.run.threads))
       s.pool_ = std::make_unique<ThreadPool>(static_cast<int>(s.p_.run.threads));
-    s.block_max_.assign(static_cast<size_t>(s.pool_->size()), 0.0);
-    s.block_below_.assign(static_cast<size_t>(s.pool_->size()), 0);
+    s.drift_.assign(static_cast<size_t>(s.pool_->size()), Simulation::DriftSlot{});
   }
 
  private:

@@ -33,7 +33,7 @@ double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, dou
     mx = bits > mx ? bits : mx;
     count += y[i] < y_below ? 1 : 0;
   }
-  *below += count;
+  *below = count;
   double out;
   std::memcpy(&out, &mx, sizeof out);
   return out;

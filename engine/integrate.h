@@ -10,7 +10,7 @@ namespace hopper {
 
 // Half kick and drift of grains [b, e): v += ½Δt a, x += Δt v. Returns the
 // largest squared displacement from (xr, yr), cm² (NaN displacements are
-// not counted), and adds to *below the number of grains that end below
+// not counted), and sets *below to the number of grains that end below
 // y_below_cm.
 double kick_drift_range(size_t b, size_t e, double dt, double* x, double* y, double* vx,
                         double* vy, const double* ax, const double* ay, const double* xr,

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "engine/contact_law.h"
 #include "engine/fill.h"
@@ -175,8 +176,7 @@ void Simulation::init_common() {
   }
   nl_.set_grid(x_lo, x_hi, y_lo, y_hi, cell);
   pool_ = std::make_unique<ThreadPool>(static_cast<int>(p_.run.threads));
-  block_max_.assign(static_cast<size_t>(pool_->size()), 0.0);
-  block_below_.assign(static_cast<size_t>(pool_->size()), 0);
+  drift_.assign(static_cast<size_t>(pool_->size()), DriftSlot{});
   need_rebuild_ = true;
   // the first build sorts the grains by cell: a fill places them in random
   // order, and a large hopper in random order misses the caches at every
@@ -686,6 +686,61 @@ double Simulation::pair_normal_force(size_t k) const {
 // ---------------------------------------------------------------------------
 // one step
 
+bool Simulation::list_expired(double max_d2) const {
+  const double max_disp = std::sqrt(max_d2);
+  return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
+}
+
+// the team's jobs hold `this`: a simulation stays where it was made
+static_assert(!std::is_move_constructible_v<Simulation> && !std::is_copy_constructible_v<Simulation>);
+
+void Simulation::team_jobs() {
+  if (team_jobs_made_) return;
+  team_jobs_made_ = true;
+  // thread t's grains on the team: whole blocks (NeighborList), the same
+  // range in every phase, so that each thread's grains stay in its core's
+  // caches from phase to phase
+  // forces from the half-step velocities, then each grain's pair forces
+  // across blocks gathered in a fixed order and the second half kick; on a
+  // team, a grain gathers only once the threads whose rows hold its column
+  // entries have written them (a thread's gather needs the forces of the
+  // threads before it only for the blocks whose columns hold their rows: it
+  // gathers the others first)
+  team_forces_ = [this](int t) {
+    const size_t n = g_.size();
+    const int T = pool_->size();
+    const size_t b = NeighborList::team_first(n, t, T), e = NeighborList::team_first(n, t + 1, T);
+    const double half = 0.5 * p_.run.dt_s;
+    compute_forces(b, e);
+    const uint32_t forces_done = pool_->arrive(t);
+    const auto gather_blocks = [&](bool own_rows_only) {
+      for (size_t i = b; i < e; i += NeighborList::kBlock) {
+        const bool own = nl_.columns_from_rows_after(i, b);
+        if (own == own_rows_only)
+          gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, !own);
+      }
+    };
+    gather_blocks(true);
+    for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
+    gather_blocks(false);
+  };
+  // one wake of the team for the step: drift, a barrier, and unless the
+  // list has to be rebuilt first (by the caller, the team helping), the
+  // forces and the kick. Every thread reads the same drift results, so all
+  // take the same branch.
+  team_drift_forces_ = [this](int t) {
+    const size_t n = g_.size();
+    const int T = pool_->size();
+    DriftSlot& mine = drift_[static_cast<size_t>(t)];
+    mine.max_d2 = kick_drift(NeighborList::team_first(n, t, T),
+                             NeighborList::team_first(n, t + 1, T), &mine.below);
+    pool_->barrier(t);
+    double m = 0;
+    for (const DriftSlot& d : drift_) m = std::max(m, d.max_d2);
+    if (!list_expired(m)) team_forces_(t);
+  };
+}
+
 void Simulation::step() {
   const size_t n = g_.size();
   const double half = 0.5 * p_.run.dt_s;
@@ -703,39 +758,6 @@ void Simulation::step() {
   // half kick and drift; the largest move since the list was built decides
   // whether the list is rebuilt before the forces
   const int T = pool_->size();
-  std::fill(block_max_.begin(), block_max_.end(), 0.0);
-  std::fill(block_below_.begin(), block_below_.end(), 0);
-  const auto list_expired = [&] {
-    double max_disp = 0;
-    for (double m : block_max_) max_disp = std::max(max_disp, m);
-    max_disp = std::sqrt(max_disp);
-    return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
-  };
-  // forces from the half-step velocities, then each grain's pair forces
-  // across blocks gathered in a fixed order and the second half kick; on a
-  // team, a grain gathers only once the threads whose rows hold its column
-  // entries have written them
-  // thread t's grains on the team: whole blocks (NeighborList), the same
-  // range in every phase, so that each thread's grains stay in its core's
-  // caches from phase to phase
-  const auto first = [&](int t) { return NeighborList::team_first(n, t, T); };
-  // (a thread's gather needs the forces of the threads before it only for
-  // the blocks whose columns hold their rows: it gathers the others first)
-  const auto forces_and_kick = [&](int t) {
-    const size_t b = first(t), e = first(t + 1);
-    compute_forces(b, e);
-    const uint32_t forces_done = pool_->arrive(t);
-    const auto gather_blocks = [&](bool own_rows_only) {
-      for (size_t i = b; i < e; i += NeighborList::kBlock) {
-        const bool own = nl_.columns_from_rows_after(i, b);
-        if (own == own_rows_only)
-          gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, !own);
-      }
-    };
-    gather_blocks(true);
-    for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
-    gather_blocks(false);
-  };
   if (row_tq_.size() < n) row_tq_.resize(n);   // grows only with the grains
   if (col_fx_.size() < n) {                    // (zero between steps)
     col_fx_.resize(n);
@@ -757,25 +779,22 @@ void Simulation::step() {
   // run: a spinning thread takes from this one where the machine runs two
   // threads on one core
   if (!team_now_ && T > 1) pool_->rest();
+  int64_t below = 0;
   if (!team_now_) {
-    block_max_[0] = kick_drift(0, n, &block_below_[0]);
-    if (list_expired()) rebuild();
+    if (list_expired(kick_drift(0, n, &below))) rebuild();
     compute_forces(0, n);
     gather_and_kick(0, n, half, false);
   } else {
-    // one wake of the team for the step: drift, a barrier, and unless the
-    // list has to be rebuilt first (by the caller, the team helping), the
-    // forces and the kick. Every thread reads the same block maxima, so all
-    // take the same branch.
-    pool_->run([&](int t) {
-      block_max_[static_cast<size_t>(t)] =
-          kick_drift(first(t), first(t + 1), &block_below_[static_cast<size_t>(t)]);
-      pool_->barrier(t);
-      if (!list_expired()) forces_and_kick(t);
-    });
-    if (list_expired()) {
+    team_jobs();
+    pool_->run(team_drift_forces_);
+    double m = 0;
+    for (const DriftSlot& d : drift_) {
+      m = std::max(m, d.max_d2);
+      below += d.below;
+    }
+    if (list_expired(m)) {
       rebuild();
-      pool_->run(forces_and_kick);
+      pool_->run(team_forces_);
     }
   }
   if (probing) {
@@ -788,8 +807,7 @@ void Simulation::step() {
       probe_alone_s_ = probe_team_s_ = 0;
     }
   }
-  below_outlet_ = 0;   // grains below the removal line: handle_outflow() looks only then
-  for (int64_t c : block_below_) below_outlet_ += c;
+  below_outlet_ = below;   // grains below the removal line: handle_outflow() looks only then
 
   handle_outflow();
   ++steps_;

@@ -142,6 +142,10 @@ class Simulation {
   void invalidate();
   void rebuild();
   double kick_drift(size_t begin, size_t end, int64_t* below);
+  // whether the list must be rebuilt before the forces, the largest squared
+  // move of a grain since the last build being max_d2 (cm²)
+  bool list_expired(double max_d2) const;
+  void team_jobs();
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
@@ -175,14 +179,30 @@ class Simulation {
   bool need_rebuild_ = true;
   bool history_saved_ = false;
   bool walls_moving_ = false;
-  bool alpha_stale_ = true;         // alpha may hold torques of a step with rotation
   double wall_disp_ = 0;            // cm, wall motion since the last build
   double skin_ = 0;                 // cm
-  int64_t steps_ = 0, total_ = 0, removed_ = 0, passed_ = 0, reinserted_ = 0;
+  // the team's work of a step, made once (they capture the simulation
+  // alone): the same jobs every step, so that a woken thread of the team
+  // finds them in its cache (team_jobs())
+  std::function<void(int)> team_drift_forces_, team_forces_;
+  bool team_jobs_made_ = false;
+  // a thread's results of its drift, a cache line each, written by that
+  // thread alone
+  struct alignas(64) DriftSlot {
+    double max_d2 = 0;              // cm², the largest squared move since the build
+    int64_t below = 0;              // grains below y_remove_
+  };
+  std::vector<DriftSlot> drift_;
+
+  // Written by the calling thread between (or at the end of) its steps and
+  // read by it alone: on cache lines of their own, apart from the members
+  // above, which the team's threads read every step (a line the caller
+  // writes every step would go back to another core at every read there).
+  alignas(64) int64_t steps_ = 0;
+  int64_t total_ = 0, removed_ = 0, passed_ = 0, reinserted_ = 0;
   int64_t rebuilds_since_sort_ = 0;
   uint64_t reinsert_counter_ = 0;
-  std::vector<double> block_max_;   // per-thread scratch
-  std::vector<int64_t> block_below_;
+  bool alpha_stale_ = true;         // alpha may hold torques of a step with rotation
   int64_t below_outlet_ = 0;        // grains below y_remove_ after this step's drift
   bool adaptive_team_ = true;       // set_adaptive_team()
   bool team_now_ = false;           // this step runs on the team

@@ -104,7 +104,9 @@ void ThreadPool::run(const std::function<void(int)>& fn) {
     fn(0);
     return;
   }
-  job_ = &fn;
+  // (written only when it changes: a caller that hands the same job every
+  // time leaves its line in the other cores' caches)
+  if (job_ != &fn) job_ = &fn;
   if (resting_.load(std::memory_order_relaxed)) resting_.store(false, std::memory_order_relaxed);
   // only this thread writes the generation: a store, not a read-modify-write
   const uint32_t g = generation_.load(std::memory_order_relaxed) + 1;
