@@ -48,20 +48,26 @@ struct Row {
   std::string machine;   // a number, or - where not measured
 };
 
-// the table's rows: the lines that begin with a number
-std::vector<Row> rows(const std::string& out) {
-  std::vector<Row> r;
+// the table's rows: the lines of `out` that read as `read` takes them
+template <class T, class Read>
+std::vector<T> table(const std::string& out, Read read) {
+  std::vector<T> r;
   std::istringstream in(out);
   for (std::string line; std::getline(in, line);) {
     std::istringstream f(line);
-    Row row;
-    std::string range;
-    double steps_s = 0, grains = 0;
-    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> steps_s >>
-        grains >> row.vs_first >> row.machine)
-      r.push_back(row);
+    T row;
+    if (read(f, row)) r.push_back(row);
   }
   return r;
+}
+
+std::vector<Row> rows(const std::string& out) {
+  return table<Row>(out, [](std::istringstream& f, Row& row) {
+    std::string range;
+    double steps_s = 0, grains = 0;
+    return static_cast<bool>(f >> row.particles >> row.threads >> row.steps >> row.median >>
+                             range >> steps_s >> grains >> row.vs_first >> row.machine);
+  });
 }
 
 TEST(Bench, PrintsEveryThreadCountAgainstTheFirst) {
@@ -111,17 +117,11 @@ struct CurveRow {
 };
 
 std::vector<CurveRow> curve_rows(const std::string& out) {
-  std::vector<CurveRow> r;
-  std::istringstream in(out);
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream f(line);
-    CurveRow row;
+  return table<CurveRow>(out, [](std::istringstream& f, CurveRow& row) {
     std::string range;
-    if (f >> row.particles >> row.threads >> row.steps >> row.median >> range >> row.ns >>
-        row.cost >> row.bytes >> row.peak)
-      r.push_back(row);
-  }
-  return r;
+    return static_cast<bool>(f >> row.particles >> row.threads >> row.steps >> row.median >>
+                             range >> row.ns >> row.cost >> row.bytes >> row.peak);
+  });
 }
 
 TEST(Bench, CurvePrintsSpeedCostAndMemoryAgainstTheFirstSize) {
