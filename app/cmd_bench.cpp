@@ -143,7 +143,6 @@ int bench_command(BenchArgs a) {
       for (int r = 0; r < a.repeats; ++r)
         ratio.push_back(runs[k][static_cast<size_t>(r)].particle_steps_per_s /
                         runs[0][static_cast<size_t>(r)].particle_steps_per_s);
-      std::sort(ratio.begin(), ratio.end());
       std::vector<BenchResult> sorted = runs[k];
       std::sort(sorted.begin(), sorted.end(), [](const BenchResult& x, const BenchResult& y) {
         return x.particle_steps_per_s < y.particle_steps_per_s;
@@ -153,14 +152,13 @@ int bench_command(BenchArgs a) {
       if (a.threads[k] == 1) {
         std::snprintf(machine, sizeof machine, "%.2f", 1.0);
       } else if (!capacity[k].empty()) {
-        std::sort(capacity[k].begin(), capacity[k].end());
-        std::snprintf(machine, sizeof machine, "%.2f", capacity[k][capacity[k].size() / 2]);
+        std::snprintf(machine, sizeof machine, "%.2f", median(capacity[k]));
       }
       std::printf("%10lld %8d %8lld %14.3g %8.3g..%-8.3g %10.0f %10.0f %9.2f %8s\n",
                   static_cast<long long>(n), a.threads[k], static_cast<long long>(steps),
                   med.particle_steps_per_s, sorted.front().particle_steps_per_s,
                   sorted.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
-                  med.mean_grains, ratio[ratio.size() / 2], machine);
+                  med.mean_grains, median(ratio), machine);
     }
     std::fflush(stdout);
   }

@@ -691,6 +691,12 @@ bool Simulation::list_expired(double max_d2) const {
   return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
 }
 
+double Simulation::drift_max_d2() const {
+  double m = 0;
+  for (const DriftSlot& d : drift_) m = std::max(m, d.max_d2);
+  return m;
+}
+
 // the team's jobs hold `this`: a simulation stays where it was made
 static_assert(!std::is_move_constructible_v<Simulation> && !std::is_copy_constructible_v<Simulation>);
 
@@ -735,9 +741,7 @@ void Simulation::team_jobs() {
     mine.max_d2 = kick_drift(NeighborList::team_first(n, t, T),
                              NeighborList::team_first(n, t + 1, T), &mine.below);
     pool_->barrier(t);
-    double m = 0;
-    for (const DriftSlot& d : drift_) m = std::max(m, d.max_d2);
-    if (!list_expired(m)) team_forces_(t);
+    if (!list_expired(drift_max_d2())) team_forces_(t);
   };
 }
 
@@ -787,12 +791,8 @@ void Simulation::step() {
   } else {
     team_jobs();
     pool_->run(team_drift_forces_);
-    double m = 0;
-    for (const DriftSlot& d : drift_) {
-      m = std::max(m, d.max_d2);
-      below += d.below;
-    }
-    if (list_expired(m)) {
+    for (const DriftSlot& d : drift_) below += d.below;
+    if (list_expired(drift_max_d2())) {
       rebuild();
       pool_->run(team_forces_);
     }

@@ -145,6 +145,8 @@ class Simulation {
   // whether the list must be rebuilt before the forces, the largest squared
   // move of a grain since the last build being max_d2 (cm²)
   bool list_expired(double max_d2) const;
+  // the largest squared move over the team's drift results, cm²
+  double drift_max_d2() const;
   void team_jobs();
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
