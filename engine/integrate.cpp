@@ -39,4 +39,32 @@ double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, dou
   return out;
 }
 
+HOPPER_CLONES
+void gather_kick_range(size_t b, size_t e, double half, double gx, double gy,
+                       double* __restrict fx, double* __restrict fy, double* __restrict cfx,
+                       double* __restrict cfy, const double* __restrict inv_m,
+                       double* __restrict vx, double* __restrict vy) {
+  for (size_t i = b; i < e; ++i) {
+    const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
+    cfx[i] = cfy[i] = 0.0;
+    fx[i] = ai;
+    fy[i] = bi;
+    vx[i] += half * ai;
+    vy[i] += half * bi;
+  }
+}
+
+HOPPER_CLONES
+void spin_kick_range(size_t b, size_t e, double half, const double* __restrict rtq,
+                     double* __restrict ctq, const double* __restrict d,
+                     const double* __restrict inv_I, double* __restrict alpha,
+                     double* __restrict omega) {
+  for (size_t i = b; i < e; ++i) {
+    const double tq = rtq[i] + ctq[i];
+    ctq[i] = 0.0;
+    alpha[i] = (0.5 * d[i] * tq + alpha[i]) * inv_I[i];
+    omega[i] += half * alpha[i];
+  }
+}
+
 }  // namespace hopper

@@ -16,4 +16,18 @@ double kick_drift_range(size_t b, size_t e, double dt, double* x, double* y, dou
                         double* vy, const double* ax, const double* ay, const double* xr,
                         const double* yr, double y_below_cm, int64_t* below);
 
+// The second half kick of grains [b, e), their forces in (fx, fy) plus
+// (cfx, cfy) (g cm/s²): a = g + (fx + cfx)/m, written to (fx, fy), and
+// v += ½Δt a (half = ½Δt, s; (gx, gy) cm/s²); (cfx, cfy) cleared.
+void gather_kick_range(size_t b, size_t e, double half, double gx, double gy, double* fx,
+                       double* fy, double* cfx, double* cfy, const double* inv_m, double* vx,
+                       double* vy);
+
+// The same for the spins of grains [b, e) (rotation on): the torque is
+// ½d (rtq + ctq) (row and column sums of F_t, g cm/s²) plus the wall
+// torque already in alpha (g cm²/s²); α = torque/I, written to alpha
+// (rad/s²), ω += ½Δt α; ctq cleared.
+void spin_kick_range(size_t b, size_t e, double half, const double* rtq, double* ctq,
+                     const double* d, const double* inv_I, double* alpha, double* omega);
+
 }  // namespace hopper

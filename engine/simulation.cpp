@@ -649,23 +649,10 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, bool by_entrie
         ctq[i] = ct;
       }
   }
-  for (size_t i = b; i < e; ++i) {
-    const double fx = ax[i] + cfx[i], fy = ay[i] + cfy[i];
-    cfx[i] = cfy[i] = 0.0;
-    const double ai = gx + fx * inv_m[i], bi = gy + fy * inv_m[i];
-    ax[i] = ai;
-    ay[i] = bi;
-    vx[i] += half * ai;
-    vy[i] += half * bi;
-  }
+  gather_kick_range(b, e, half, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy);
   if (rot) {
-    const double* __restrict rtq = row_tq_.data();
-    for (size_t i = b; i < e; ++i) {
-      const double tq = rtq[i] + ctq[i];
-      ctq[i] = 0.0;
-      g_.alpha[i] = (0.5 * g_.d[i] * tq + g_.alpha[i]) * g_.inv_I[i];
-      g_.omega[i] += half * g_.alpha[i];
-    }
+    spin_kick_range(b, e, half, row_tq_.data(), ctq, g_.d.data(), g_.inv_I.data(),
+                    g_.alpha.data(), g_.omega.data());
   }
 }
 

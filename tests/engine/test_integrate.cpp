@@ -1,0 +1,128 @@
+// The grain-wise loops of the step (engine/integrate.h): each is the
+// formula it documents, element by element, to the bit, on the clone the
+// processor picks, over a range that starts and ends off the vector width,
+// and leaves the elements outside its range alone.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "engine/integrate.h"
+
+namespace hopper {
+namespace {
+
+constexpr size_t kN = 1037, kB = 3, kE = 1030;
+
+std::vector<double> random_values(std::mt19937_64& rng, double lo, double hi) {
+  std::uniform_real_distribution<double> u(lo, hi);
+  std::vector<double> v(kN);
+  for (double& x : v) x = u(rng);
+  return v;
+}
+
+void expect_same_bits(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    uint64_t x, y;
+    std::memcpy(&x, &a[i], sizeof x);
+    std::memcpy(&y, &b[i], sizeof y);
+    ASSERT_EQ(x, y) << what << "[" << i << "]: " << a[i] << " against " << b[i];
+  }
+}
+
+TEST(Integrate, GatherKickIsTheSecondHalfKickBitForBit) {
+  std::mt19937_64 rng(11);
+  const double half = 0.5 * 3.3e-6, gx = 0.25, gy = -981.0;
+  std::vector<double> fx = random_values(rng, -2.0, 2.0), fy = random_values(rng, -2.0, 2.0);
+  std::vector<double> cfx = random_values(rng, -1.0, 1.0), cfy = random_values(rng, -1.0, 1.0);
+  const std::vector<double> inv_m = random_values(rng, 100.0, 5000.0);
+  std::vector<double> vx = random_values(rng, -30.0, 30.0), vy = random_values(rng, -30.0, 30.0);
+  cfx[kB] = -0.0;   // a grain with no pair across blocks, and one with a cancelling one
+  cfy[kB + 1] = -fy[kB + 1];
+  std::vector<double> rfx = fx, rfy = fy, rcfx = cfx, rcfy = cfy, rvx = vx, rvy = vy;
+  for (size_t i = kB; i < kE; ++i) {
+    const double fxi = rfx[i] + rcfx[i], fyi = rfy[i] + rcfy[i];
+    rcfx[i] = rcfy[i] = 0.0;
+    rfx[i] = gx + fxi * inv_m[i];
+    rfy[i] = gy + fyi * inv_m[i];
+    rvx[i] += half * rfx[i];
+    rvy[i] += half * rfy[i];
+  }
+  gather_kick_range(kB, kE, half, gx, gy, fx.data(), fy.data(), cfx.data(), cfy.data(),
+                    inv_m.data(), vx.data(), vy.data());
+  expect_same_bits(fx, rfx, "ax");
+  expect_same_bits(fy, rfy, "ay");
+  expect_same_bits(cfx, rcfx, "column x");
+  expect_same_bits(cfy, rcfy, "column y");
+  expect_same_bits(vx, rvx, "vx");
+  expect_same_bits(vy, rvy, "vy");
+  EXPECT_NE(cfx[kB - 1], 0.0);   // outside the range: as it was
+  EXPECT_NE(cfx[kE], 0.0);
+}
+
+TEST(Integrate, SpinKickIsTheSecondHalfKickOfTheSpinsBitForBit) {
+  std::mt19937_64 rng(12);
+  const double half = 0.5 * 1e-6;
+  const std::vector<double> rtq = random_values(rng, -1.0, 1.0), d = random_values(rng, 0.08, 0.12);
+  const std::vector<double> inv_I = random_values(rng, 1e5, 1e7);
+  std::vector<double> ctq = random_values(rng, -1.0, 1.0), alpha = random_values(rng, -0.1, 0.1);
+  std::vector<double> omega = random_values(rng, -100.0, 100.0);
+  std::vector<double> rctq = ctq, ralpha = alpha, romega = omega;
+  for (size_t i = kB; i < kE; ++i) {
+    const double tq = rtq[i] + rctq[i];
+    rctq[i] = 0.0;
+    ralpha[i] = (0.5 * d[i] * tq + ralpha[i]) * inv_I[i];
+    romega[i] += half * ralpha[i];
+  }
+  spin_kick_range(kB, kE, half, rtq.data(), ctq.data(), d.data(), inv_I.data(), alpha.data(),
+                  omega.data());
+  expect_same_bits(ctq, rctq, "column torque");
+  expect_same_bits(alpha, ralpha, "alpha");
+  expect_same_bits(omega, romega, "omega");
+  EXPECT_NE(ctq[kE], 0.0);
+}
+
+TEST(Integrate, KickDriftMovesTheGrainsAndFindsTheLargestMoveAndTheGrainsBelow) {
+  std::mt19937_64 rng(13);
+  const double dt = 3.3e-6, y_below = 0.5;
+  std::vector<double> x = random_values(rng, -5.0, 5.0), y = random_values(rng, 0.0, 10.0);
+  std::vector<double> vx = random_values(rng, -30.0, 30.0), vy = random_values(rng, -30.0, 30.0);
+  const std::vector<double> ax = random_values(rng, -1e4, 1e4), ay = random_values(rng, -1e4, 1e4);
+  std::vector<double> xr = x, yr = y;
+  for (size_t i = 0; i < kN; ++i) xr[i] -= 1e-4 * static_cast<double>(i % 17);
+  xr[kB + 5] = x[kB + 5] - 0.01;                               // the largest move
+  xr[kE] = x[kE] - 1.0;                                        // larger, but outside the range
+  xr[kB + 7] = std::numeric_limits<double>::quiet_NaN();       // a NaN move is not counted
+  std::vector<double> rx = x, ry = y, rvx = vx, rvy = vy;
+  double r_max = 0;
+  int64_t r_below = 0;
+  for (size_t i = kB; i < kE; ++i) {
+    rvx[i] += 0.5 * dt * ax[i];
+    rvy[i] += 0.5 * dt * ay[i];
+    rx[i] += dt * rvx[i];
+    ry[i] += dt * rvy[i];
+    const double dx = rx[i] - xr[i], dy = ry[i] - yr[i], d2 = dx * dx + dy * dy;
+    if (d2 == d2) r_max = std::max(r_max, d2);
+    r_below += ry[i] < y_below;
+  }
+  int64_t below = -1;
+  const double mx = kick_drift_range(kB, kE, dt, x.data(), y.data(), vx.data(), vy.data(),
+                                     ax.data(), ay.data(), xr.data(), yr.data(), y_below, &below);
+  expect_same_bits(x, rx, "x");
+  expect_same_bits(y, ry, "y");
+  expect_same_bits(vx, rvx, "vx");
+  expect_same_bits(vy, rvy, "vy");
+  EXPECT_EQ(mx, r_max);
+  EXPECT_GT(mx, 0.97e-4);   // the planted move of 0.01 cm, not the one outside
+  EXPECT_LT(mx, 1.03e-4);
+  EXPECT_EQ(below, r_below);
+  EXPECT_GT(below, 0);
+}
+
+}  // namespace
+}  // namespace hopper
