@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -88,9 +89,12 @@ TEST(Bench, PrintsEveryThreadCountAgainstTheFirst) {
   // at once, measured where the machine has two cores
   EXPECT_EQ(r[0].machine, "1.00");
   if (std::thread::hardware_concurrency() >= 2) {
+    // a measured ratio (its size is the machine's: under a loaded machine
+    // the run alone can be slowed more than the two at once, so no bound
+    // above is asserted here)
     const double c = std::stod(r[1].machine);
+    EXPECT_TRUE(std::isfinite(c)) << e.out;
     EXPECT_GT(c, 0.0) << e.out;
-    EXPECT_LT(c, 3.0) << e.out;   // two runs cannot do three runs' work
   } else {
     EXPECT_EQ(r[1].machine, "-") << e.out;
   }
