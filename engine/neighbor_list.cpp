@@ -370,6 +370,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   trow.assign(n + 1, 0);
   s_fill.resize(n);
   block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
+  first_row.resize(n);
   // on a team, thread t takes the grains the force phase gives it (whole
   // blocks, team_first): their rows, and their columns in the transposed
   // index, whose entries are those of its own rows and the few of lower
@@ -450,10 +451,9 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
       if (!same_block(owner[k], pcol[k]) && pcol[k] < e) ptk[fill[pcol[k]]++] = k;
     for (size_t j = b; j < e; ++j) {
       const uint32_t first = j == b ? offset : ptrow[j];
-      if (first < ptrow[j + 1]) {
-        uint32_t& f = block_first_row[j >> kBlockShift];
-        f = std::min(f, owner[ptk[first]]);
-      }
+      first_row[j] = first < ptrow[j + 1] ? owner[ptk[first]] : UINT32_MAX;
+      uint32_t& f = block_first_row[j >> kBlockShift];
+      f = std::min(f, first_row[j]);
     }
   });
 }

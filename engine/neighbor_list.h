@@ -88,10 +88,16 @@ struct NeighborList {
   // whether the block of `slot` takes column entries only from rows at or
   // after slot b: on a team, from its own thread's rows (b, that thread's
   // first slot) and no other's. Such a block's grains gather their column
-  // sums; the others, their column's entries
+  // sums at once; the others wait for the threads before
   bool columns_from_rows_after(size_t slot, size_t b) const {
     return block_first_row[slot >> kBlockShift] >= b;
   }
+  // per grain: the lowest row among its column entries across blocks
+  // (UINT32_MAX: none). A grain whose column takes entries from another
+  // thread's rows (a row before its thread's first slot) has the forces of
+  // all its column's pairs left in their entries, and sums them there; the
+  // others take their column sums
+  BigVector<uint32_t> first_row;
   // grain-wall pairs, CSR by grain slot
   BigVector<uint32_t> wrow;      // n+1
   BigVector<uint32_t> wcol;      // wall grain index

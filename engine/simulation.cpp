@@ -190,7 +190,7 @@ void Simulation::init_common() {
   col_fy_.resize(n);
   col_tq_.resize(n);
   compute_forces(0, n);
-  gather_and_kick(0, n, 0.0, false);
+  gather_and_kick(0, n, 0.0, 0);
 }
 
 // ---------------------------------------------------------------------------
@@ -426,6 +426,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   const double* __restrict pR = L.R.data();
   const double* __restrict wm = L.wm.data();
   const uint32_t* __restrict col = L.col.data();
+  const uint32_t* __restrict first_row = L.first_row.data();
   const uint32_t* __restrict wowner = L.wowner.data();
   const uint32_t* __restrict wcol = L.wcol.data();
   const double* __restrict wx = w_.x.data();
@@ -510,10 +511,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // added to the row grain's sums, after its wall forces, in entry order,
   // and subtracted from the partner's there too when it is of the same
   // block; across blocks, subtracted from the partner's column sums (a
-  // sum apart from ax, ay, in entry order), or, where the partner's block
-  // takes column entries from another thread's rows, left in the entry for
-  // the partner's gather, which sums its column's entries in entry order:
-  // the same sum either way, for any split of the blocks
+  // sum apart from ax, ay, in entry order), or, where the partner's column
+  // takes entries from another thread's rows, left in the entry for the
+  // partner's gather, which sums its column's entries in entry order: the
+  // same sum either way, for any split of the blocks
   const auto pair_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -534,7 +535,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
-      const bool by_entry = !same && (j >= end || !L.columns_from_rows_after(j, begin));
+      const bool by_entry = !same && (j >= end || first_row[j] < begin);
       pds[k] = s[q];
       ax[i] += fx[q];
       ay[i] += fy[q];
@@ -605,11 +606,12 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
   return mx;
 }
 
-void Simulation::gather_and_kick(size_t b, size_t e, double half, bool by_entries) {
+void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_from) {
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
   const uint32_t* __restrict tk = L.tk.data();
+  const uint32_t* __restrict first_row = L.first_row.data();
   double* __restrict pfx = L.fx.data();
   double* __restrict pfy = L.fy.data();
   double* __restrict ptq = L.tq.data();
@@ -623,31 +625,28 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, bool by_entrie
   const double* __restrict inv_m = g_.inv_m.data();
   const double gx = gx_, gy = gy_;
   // the wall forces and the pair forces of the grain's block are in ax, ay;
-  // the pairs across blocks in its column sums, or in the entries of its
-  // column (summed here, from +0 in entry order, as the force phase sums
-  // the column sums); both cleared for the next step
-  if (by_entries) {
-    uint32_t q = trow[b];
+  // the pairs across blocks in its column sums, or, for a grain whose
+  // column takes entries from rows before rows_from (another thread's), in
+  // the entries of its column (summed here, from +0 in entry order, as the
+  // force phase sums the column sums); both cleared for the next step
+  if (rows_from > 0) {
     for (size_t i = b; i < e; ++i) {
-      double cx = 0.0, cy = 0.0;
-      for (const uint32_t q_end = trow[i + 1]; q < q_end; ++q) {
+      if (first_row[i] >= rows_from) continue;
+      double cx = 0.0, cy = 0.0, ct = 0.0;
+      for (uint32_t q = trow[i], q_end = trow[i + 1]; q < q_end; ++q) {
         const uint32_t k = tk[q];
         cx -= pfx[k];
         cy -= pfy[k];
         pfx[k] = pfy[k] = 0.0;
+        if (rot) {
+          ct += ptq[k];
+          ptq[k] = 0.0;
+        }
       }
       cfx[i] = cx;
       cfy[i] = cy;
+      if (rot) ctq[i] = ct;
     }
-    if (rot)
-      for (size_t i = b; i < e; ++i) {
-        double ct = 0.0;
-        for (uint32_t q = trow[i]; q < trow[i + 1]; ++q) {
-          ct += ptq[tk[q]];
-          ptq[tk[q]] = 0.0;
-        }
-        ctq[i] = ct;
-      }
   }
   gather_kick_range(b, e, half, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy);
   if (rot) {
@@ -710,7 +709,7 @@ void Simulation::team_jobs() {
       for (size_t i = b; i < e; i += NeighborList::kBlock) {
         const bool own = nl_.columns_from_rows_after(i, b);
         if (own == own_rows_only)
-          gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, !own);
+          gather_and_kick(i, std::min(e, i + NeighborList::kBlock), half, own ? 0 : b);
       }
     };
     gather_blocks(true);
@@ -774,7 +773,7 @@ void Simulation::step() {
   if (!team_now_) {
     if (list_expired(kick_drift(0, n, &below))) rebuild();
     compute_forces(0, n);
-    gather_and_kick(0, n, half, false);
+    gather_and_kick(0, n, half, 0);
   } else {
     team_jobs();
     pool_->run(team_drift_forces_);

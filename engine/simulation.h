@@ -151,8 +151,10 @@ class Simulation {
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
-  // (by_entries: the blocks' columns from the entries, not the column sums)
-  void gather_and_kick(size_t begin, size_t end, double half_dt, bool by_entries);
+  // (rows_from: the grains whose columns take entries from rows before it,
+  // another thread's, sum their column's entries rather than take their
+  // column sums; 0: none)
+  void gather_and_kick(size_t begin, size_t end, double half_dt, size_t rows_from);
   void handle_outflow();
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);

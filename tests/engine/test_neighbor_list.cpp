@@ -168,6 +168,7 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
     expect_same_bits(team.trow, alone.trow, "trow");
     expect_same_bits(team.tk, alone.tk, "tk");
     expect_same_bits(team.block_first_row, alone.block_first_row, "block_first_row");
+    expect_same_bits(team.first_row, alone.first_row, "first_row");
     expect_same_bits(team.wowner, alone.wowner, "wowner");
     expect_same_bits(team.wm, alone.wm, "wm");
     expect_same_bits(g.x_ref, x_ref, "x_ref");
@@ -184,6 +185,22 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
       ASSERT_FALSE(NeighborList::same_block(alone.owner[alone.tk[q]], static_cast<uint32_t>(j)));
       if (q > alone.trow[j]) ASSERT_LT(alone.tk[q - 1], alone.tk[q]);
     }
+  // each grain's first row: the lowest row of a pair across blocks that
+  // has the grain as partner (none: UINT32_MAX), from the entries
+  // themselves; each block's, the lowest of its grains'
+  std::vector<uint32_t> lowest(g.size(), UINT32_MAX);
+  for (size_t k = 0; k < alone.col.size(); ++k)
+    if (!NeighborList::same_block(alone.owner[k], alone.col[k]))
+      lowest[alone.col[k]] = std::min(lowest[alone.col[k]], alone.owner[k]);
+  ASSERT_EQ(alone.first_row.size(), g.size());
+  size_t with_rows = 0;
+  for (size_t j = 0; j < g.size(); ++j) {
+    ASSERT_EQ(alone.first_row[j], lowest[j]) << "grain " << j;
+    ASSERT_LE(alone.block_first_row[j >> NeighborList::kBlockShift], lowest[j]);
+    with_rows += lowest[j] != UINT32_MAX;
+  }
+  EXPECT_GT(with_rows, 10u);
+  EXPECT_LT(with_rows, g.size());
 }
 
 // grains one to a cell, in random slots, on a grid of nx x ny cells of 1 cm;
