@@ -362,9 +362,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   owner.resize(m);
   m_eff.resize(m);
   R.resize(m);
-  fx.resize(m);
-  fy.resize(m);
-  tq.resize(m);
+  tpos.resize(m);
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
   trow.assign(n + 1, 0);
@@ -410,9 +408,6 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
         wm[k] = 1.0 / im;
       }
     }
-    std::fill(fx.begin() + row[b], fx.begin() + row[e], 0.0);
-    std::fill(fy.begin() + row[b], fy.begin() + row[e], 0.0);
-    std::fill(tq.begin() + row[b], tq.begin() + row[e], 0.0);
     if (refs != nullptr) {
       std::copy(refs->x.begin() + b, refs->x.begin() + e, refs->x_ref.begin() + b);
       std::copy(refs->y.begin() + b, refs->y.begin() + e, refs->y_ref.begin() + b);
@@ -432,6 +427,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   uint32_t total = 0;
   for (uint32_t c : s_count) total += c;
   tk.resize(total);
+  tf.resize(2 * static_cast<size_t>(total));
+  tt.resize(total);
   // each thread's columns after those of the threads before it; the
   // entries of each column in increasing entry order: the lower threads'
   // first (their rows come first), then its own rows'
@@ -444,11 +441,22 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     uint32_t* __restrict fill = s_fill.data();
     for (size_t i = b; i < e; ++i) fill[i] = i == b ? offset : ptrow[i];
     uint32_t* __restrict ptk = tk.data();
+    uint32_t* __restrict ptpos = tpos.data();
+    const auto place = [&](uint32_t k) {
+      const uint32_t q = fill[pcol[k]]++;
+      ptk[q] = k;
+      ptpos[k] = q;
+    };
     for (int u = 0; u < t; ++u)
       for (uint32_t k : s_spill[static_cast<size_t>(u)])
-        if (pcol[k] >= b && pcol[k] < e) ptk[fill[pcol[k]]++] = k;
+        if (pcol[k] >= b && pcol[k] < e) place(k);
     for (uint32_t k = row[b]; k < row[e]; ++k)
-      if (!same_block(owner[k], pcol[k]) && pcol[k] < e) ptk[fill[pcol[k]]++] = k;
+      if (!same_block(owner[k], pcol[k]) && pcol[k] < e) place(k);
+    // the forces by place of the thread's columns, cleared
+    const size_t q0 = offset, q1 = offset + s_count[static_cast<size_t>(t)];
+    std::fill(tf.begin() + static_cast<std::ptrdiff_t>(2 * q0),
+              tf.begin() + static_cast<std::ptrdiff_t>(2 * q1), 0.0);
+    std::fill(tt.begin() + static_cast<std::ptrdiff_t>(q0), tt.begin() + static_cast<std::ptrdiff_t>(q1), 0.0);
     for (size_t j = b; j < e; ++j) {
       const uint32_t first = j == b ? offset : ptrow[j];
       first_row[j] = first < ptrow[j + 1] ? owner[ptk[first]] : UINT32_MAX;

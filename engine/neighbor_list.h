@@ -72,15 +72,17 @@ struct NeighborList {
   BigVector<double> m_eff;       // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
   BigVector<double> R;           // cm, d_i/2 + d_j/2 of each entry
   BigVector<double> ds;          // cm, tangential spring
-  // g cm/s²: force on the row grain of a touching pair across blocks (the
-  // partner gets minus) where the partner's block takes column entries from
-  // another thread's rows, from the force phase to the partner's gather,
-  // which clears it: zero between steps, and always zero for pairs in a
-  // block (and for the others, whose force goes to the partner's column sum)
-  BigVector<double> fx, fy;
-  BigVector<double> tq;          // g cm/s² (times cm below): F_t of such a pair, for torques
   BigVector<uint32_t> trow;      // n+1: transposed index, entries across blocks where a grain is partner
   BigVector<uint32_t> tk;        // pair entry index
+  BigVector<uint32_t> tpos;      // of each entry across blocks: its place in tk (others: unset)
+  // g cm/s², by place in the transposed index, so that a grain's column is
+  // one run of memory: the force on the row grain of a touching pair across
+  // blocks (the partner gets minus), x and y side by side, where the
+  // partner's column takes entries from another thread's rows (first_row),
+  // from the force phase to the partner's gather, which clears it: zero
+  // between steps (the other pairs' forces go to the partner's column sum)
+  BigVector<double> tf;          // 2 a place: x, y
+  BigVector<double> tt;          // g cm/s² (times cm below): F_t of such a pair, for torques
   // per block of grains: the lowest row among its grains' column entries
   // (UINT32_MAX: none), so that a thread can gather first the blocks whose
   // columns come from its own rows only

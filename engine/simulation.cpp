@@ -438,9 +438,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   double* __restrict ay = g_.ay.data();
   double* __restrict alpha = g_.alpha.data();
   double* __restrict pds = L.ds.data();
-  double* __restrict pfx = L.fx.data();
-  double* __restrict pfy = L.fy.data();
-  double* __restrict ptq = L.tq.data();
+  const uint32_t* __restrict tpos = L.tpos.data();
+  double* __restrict tf = L.tf.data();
+  double* __restrict tt = L.tt.data();
   double* __restrict wds = L.wds.data();
   double* __restrict rtq = row_tq_.data();
   double* __restrict cfx = col_fx_.data();
@@ -529,9 +529,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       bm[q] = pm[e[q]];
     }
     contact_forces_batch(b, bR, bm, m, kRotation, c, s, fx, fy, ft);
-    // (without a branch: across blocks the partner's share goes to a sink,
-    // within a block the entry gets +0, which it holds already)
-    double sink_x = 0, sink_y = 0, sink_t = 0;
+    // (without a branch: what a pair does not write goes to a sink)
+    double sink_x = 0, sink_y = 0, sink_t = 0, sink_f[2] = {0, 0};
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
@@ -543,9 +542,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       *(same ? ax + j : by_entry ? &sink_x : cfx + j) -= fx[q];
       *(same ? ay + j : by_entry ? &sink_y : cfy + j) -= fy[q];
       if (kRotation) *(same ? rtq + j : by_entry ? &sink_t : ctq + j) += ft[q];
-      pfx[k] = by_entry ? fx[q] : 0.0;
-      pfy[k] = by_entry ? fy[q] : 0.0;
-      if (kRotation) ptq[k] = by_entry ? ft[q] : 0.0;
+      double* const f = by_entry ? tf + 2 * static_cast<size_t>(tpos[k]) : sink_f;
+      f[0] = fx[q];
+      f[1] = fy[q];
+      if (kRotation) *(by_entry ? tt + tpos[k] : &sink_t) = ft[q];
     }
   };
   for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
@@ -610,11 +610,9 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_fr
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
-  const uint32_t* __restrict tk = L.tk.data();
   const uint32_t* __restrict first_row = L.first_row.data();
-  double* __restrict pfx = L.fx.data();
-  double* __restrict pfy = L.fy.data();
-  double* __restrict ptq = L.tq.data();
+  double* __restrict tf = L.tf.data();
+  double* __restrict tt = L.tt.data();
   double* __restrict cfx = col_fx_.data();
   double* __restrict cfy = col_fy_.data();
   double* __restrict ctq = col_tq_.data();
@@ -634,13 +632,12 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_fr
       if (first_row[i] >= rows_from) continue;
       double cx = 0.0, cy = 0.0, ct = 0.0;
       for (uint32_t q = trow[i], q_end = trow[i + 1]; q < q_end; ++q) {
-        const uint32_t k = tk[q];
-        cx -= pfx[k];
-        cy -= pfy[k];
-        pfx[k] = pfy[k] = 0.0;
+        cx -= tf[2 * static_cast<size_t>(q)];
+        cy -= tf[2 * static_cast<size_t>(q) + 1];
+        tf[2 * static_cast<size_t>(q)] = tf[2 * static_cast<size_t>(q) + 1] = 0.0;
         if (rot) {
-          ct += ptq[k];
-          ptq[k] = 0.0;
+          ct += tt[q];
+          tt[q] = 0.0;
         }
       }
       cfx[i] = cx;

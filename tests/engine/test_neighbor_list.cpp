@@ -173,10 +173,13 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
     expect_same_bits(team.wm, alone.wm, "wm");
     expect_same_bits(g.x_ref, x_ref, "x_ref");
     expect_same_bits(g.y_ref, y_ref, "y_ref");
-    for (const BigVector<double>* f : {&team.fx, &team.fy, &team.tq}) {
-      ASSERT_EQ(f->size(), team.col.size());
+    ASSERT_EQ(team.tf.size(), 2 * team.tk.size());
+    ASSERT_EQ(team.tt.size(), team.tk.size());
+    for (const BigVector<double>* f : {&team.tf, &team.tt})
       for (double v : *f) ASSERT_EQ(v, 0.0);
-    }
+    // each entry across blocks knows its place in the transposed index
+    ASSERT_EQ(team.tpos.size(), team.col.size());
+    for (size_t q = 0; q < team.tk.size(); ++q) ASSERT_EQ(team.tpos[team.tk[q]], q);
   }
   // each column's entries in increasing entry order, all across blocks
   for (size_t j = 0; j < g.size(); ++j)
