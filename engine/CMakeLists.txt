@@ -22,6 +22,7 @@ add_library(hopper_engine STATIC
   memory_estimate.cpp
   contact_batch.cpp
   integrate.cpp
+  team_split.cpp
 )
 target_include_directories(hopper_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hopper_engine PUBLIC Threads::Threads Eigen3::Eigen PkgConfig::FFTW3)

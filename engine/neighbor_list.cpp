@@ -369,8 +369,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   s_fill.resize(n);
   block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
   first_row.resize(n);
-  // on a team, thread t takes the grains the force phase gives it (whole
-  // blocks, team_first): their rows, and their columns in the transposed
+  // on a team, thread t takes the grains of an even split (whole blocks,
+  // team_first, where the force phase's split starts): their rows, and their columns in the transposed
   // index, whose entries are those of its own rows and the few of lower
   // threads' rows that reach into its grains (spilled by those threads, in
   // entry order); each column's entries stay in increasing entry order, so

@@ -2,6 +2,7 @@
 
 #include "engine/contact_batch.h"
 #include "engine/integrate.h"
+#include "engine/team_split.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 
 #include "engine/contact_law.h"
@@ -674,6 +676,27 @@ bool Simulation::list_expired(double max_d2) const {
   return need_rebuild_ || 2.0 * max_disp > skin_ || max_disp + wall_disp_ > skin_;
 }
 
+void Simulation::fit_team_cuts(size_t n, int threads) {
+  const size_t blocks = (n + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  if (team_cuts_.size() != static_cast<size_t>(threads) + 1)
+    team_cuts_ = even_cuts(blocks, threads);
+  else if (team_cuts_.back() != blocks)
+    team_cuts_ = rescale_cuts(team_cuts_, blocks);
+}
+
+void Simulation::set_team_cuts(const std::vector<size_t>& cuts) {
+  const int T = pool_->size();
+  const size_t blocks = (g_.size() + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  bool ok = cuts.size() == static_cast<size_t>(T) + 1 && cuts.front() == 0 && cuts.back() == blocks;
+  for (size_t t = 0; ok && t + 1 < cuts.size(); ++t) ok = cuts[t] <= cuts[t + 1];
+  if (!ok)
+    throw std::invalid_argument("team cuts: " + std::to_string(T + 1) +
+                                " block indices expected, from 0 up to the " +
+                                std::to_string(blocks) + " blocks of " +
+                                std::to_string(g_.size()) + " grains, never decreasing");
+  team_cuts_ = cuts;
+}
+
 double Simulation::drift_max_d2() const {
   double m = 0;
   for (const DriftSlot& d : drift_) m = std::max(m, d.max_d2);
@@ -696,10 +719,13 @@ void Simulation::team_jobs() {
   // threads before it only for the blocks whose columns hold their rows: it
   // gathers the others first)
   team_forces_ = [this](int t) {
+    using clock = std::chrono::steady_clock;
     const size_t n = g_.size();
-    const int T = pool_->size();
-    const size_t b = NeighborList::team_first(n, t, T), e = NeighborList::team_first(n, t + 1, T);
+    const size_t b = team_range_begin(t, n), e = team_range_begin(t + 1, n);
     const double half = 0.5 * p_.run.dt_s;
+    const bool timed = team_timing_;
+    DriftSlot& mine = drift_[static_cast<size_t>(t)];
+    const auto c0 = timed ? clock::now() : clock::time_point{};
     compute_forces(b, e);
     const uint32_t forces_done = pool_->arrive(t);
     const auto gather_blocks = [&](bool own_rows_only) {
@@ -710,19 +736,25 @@ void Simulation::team_jobs() {
       }
     };
     gather_blocks(true);
+    const auto c1 = timed ? clock::now() : clock::time_point{};
     for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
+    const auto c2 = timed ? clock::now() : clock::time_point{};
     gather_blocks(false);
+    if (timed)
+      mine.busy_s += std::chrono::duration<double>(c1 - c0 + (clock::now() - c2)).count();
   };
   // one wake of the team for the step: drift, a barrier, and unless the
   // list has to be rebuilt first (by the caller, the team helping), the
   // forces and the kick. Every thread reads the same drift results, so all
   // take the same branch.
   team_drift_forces_ = [this](int t) {
+    using clock = std::chrono::steady_clock;
     const size_t n = g_.size();
-    const int T = pool_->size();
     DriftSlot& mine = drift_[static_cast<size_t>(t)];
-    mine.max_d2 = kick_drift(NeighborList::team_first(n, t, T),
-                             NeighborList::team_first(n, t + 1, T), &mine.below);
+    const bool timed = team_timing_;
+    const auto c0 = timed ? clock::now() : clock::time_point{};
+    mine.max_d2 = kick_drift(team_range_begin(t, n), team_range_begin(t + 1, n), &mine.below);
+    if (timed) mine.busy_s += std::chrono::duration<double>(clock::now() - c0).count();
     pool_->barrier(t);
     if (!list_expired(drift_max_d2())) team_forces_(t);
   };
@@ -773,12 +805,29 @@ void Simulation::step() {
     gather_and_kick(0, n, half, 0);
   } else {
     team_jobs();
+    fit_team_cuts(n, T);
+    // the first steps of a balance period timed (the flag written only
+    // when it changes: the team reads it every step)
+    const bool timing = team_balance_ && steps_ % kBalancePeriod < kBalanceTimed;
+    if (team_timing_ != timing) team_timing_ = timing;
     pool_->run(team_drift_forces_);
     for (const DriftSlot& d : drift_) below += d.below;
     if (list_expired(drift_max_d2())) {
       rebuild();
       pool_->run(team_forces_);
     }
+    if (timing) ++balance_timed_;
+  }
+  if (team_balance_ && T > 1 && steps_ % kBalancePeriod == kBalanceTimed - 1) {
+    // the period's timed team steps, if most of them were: the cuts moved
+    if (balance_timed_ >= kBalanceTimed / 2 && team_cuts_.size() == static_cast<size_t>(T) + 1) {
+      std::vector<double> busy(static_cast<size_t>(T));
+      for (int t = 0; t < T; ++t) busy[static_cast<size_t>(t)] = drift_[static_cast<size_t>(t)].busy_s;
+      std::vector<size_t> cuts = balance_cuts(team_cuts_, busy);
+      if (cuts != team_cuts_) team_cuts_ = std::move(cuts);
+    }
+    for (DriftSlot& d : drift_) d.busy_s = 0;
+    balance_timed_ = 0;
   }
   if (probing) {
     if (timed) {

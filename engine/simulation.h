@@ -13,6 +13,7 @@
 // phases write disjoint memory and every sum runs in a fixed order.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -103,6 +104,18 @@ class Simulation {
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }
+  // The team's split of the grains (engine/team_split.h): whole blocks of
+  // NeighborList::kBlock grains, cuts[t] the first block of thread t. Every
+  // kBalancePeriod steps the team's first kBalanceTimed steps are timed,
+  // each thread's work apart from its waits, and the split moves toward
+  // equal times (a thread on a slower core takes fewer blocks). Results do
+  // not depend on the split. Off: the cuts stay where they are;
+  // set_team_cuts() puts them (T + 1 cuts, 0 first, the blocks' count
+  // last, or refused with std::invalid_argument).
+  void set_team_balance(bool on) { team_balance_ = on; }
+  void set_team_cuts(const std::vector<size_t>& cuts);
+  const std::vector<size_t>& team_cuts() const { return team_cuts_; }
+  static constexpr int64_t kBalancePeriod = 1024, kBalanceTimed = 64;
   static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128, kTeamTurn = 16;
   static_assert(kTeamProbe % kTeamTurn == 0 && 2 * kTeamProbe < kTeamPeriod);
 
@@ -195,8 +208,18 @@ class Simulation {
   struct alignas(64) DriftSlot {
     double max_d2 = 0;              // cm², the largest squared move since the build
     int64_t below = 0;              // grains below y_remove_
+    double busy_s = 0;              // s, the thread's work in the timed steps (balance)
   };
   std::vector<DriftSlot> drift_;
+  // the team's cuts in blocks (set_team_cuts), written by the caller only
+  // when they change, and whether the threads time their work this step
+  alignas(64) std::vector<size_t> team_cuts_;
+  bool team_timing_ = false;
+  size_t team_range_begin(int t, size_t n) const {
+    return std::min(n, team_cuts_[static_cast<size_t>(t)] << NeighborList::kBlockShift);
+  }
+  // the cuts for the grains' count now (made even, or kept in proportion)
+  void fit_team_cuts(size_t n, int threads);
 
   // Written by the calling thread between (or at the end of) its steps and
   // read by it alone: on cache lines of their own, apart from the members
@@ -212,6 +235,8 @@ class Simulation {
   bool team_now_ = false;           // this step runs on the team
   bool team_pays_ = true;           // the last probe's verdict
   int64_t team_clock_ = 0;          // steps into the probe period
+  bool team_balance_ = true;        // set_team_balance()
+  int64_t balance_timed_ = 0;       // team steps timed in this balance period
   double probe_alone_s_ = 0, probe_team_s_ = 0;
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;
