@@ -97,8 +97,8 @@ struct NeighborList {
   // per grain: the lowest row among its column entries across blocks
   // (UINT32_MAX: none). A grain whose column takes entries from another
   // thread's rows (a row before its thread's first slot) has the forces of
-  // all its column's pairs left in their entries, and sums them there; the
-  // others take their column sums
+  // all its column's pairs left at their places in the transposed index
+  // (tf, tt), and sums them there; the others take their column sums
   BigVector<uint32_t> first_row;
   // grain-wall pairs, CSR by grain slot
   BigVector<uint32_t> wrow;      // n+1

@@ -514,9 +514,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // and subtracted from the partner's there too when it is of the same
   // block; across blocks, subtracted from the partner's column sums (a
   // sum apart from ax, ay, in entry order), or, where the partner's column
-  // takes entries from another thread's rows, left in the entry for the
-  // partner's gather, which sums its column's entries in entry order: the
-  // same sum either way, for any split of the blocks
+  // takes entries from another thread's rows, left at the entry's place in
+  // the transposed index for the partner's gather, which sums its column's
+  // places in entry order: the same sum either way, for any split of the
+  // blocks
   const auto pair_batch = [&](size_t at, size_t m) {
     const uint32_t* e = sel + at;
     double* s = sds + at;
@@ -626,9 +627,10 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_fr
   const double gx = gx_, gy = gy_;
   // the wall forces and the pair forces of the grain's block are in ax, ay;
   // the pairs across blocks in its column sums, or, for a grain whose
-  // column takes entries from rows before rows_from (another thread's), in
-  // the entries of its column (summed here, from +0 in entry order, as the
-  // force phase sums the column sums); both cleared for the next step
+  // column takes entries from rows before rows_from (another thread's), at
+  // its column's places in the transposed index (summed here, from +0 in
+  // entry order, as the force phase sums the column sums); both cleared
+  // for the next step
   if (rows_from > 0) {
     for (size_t i = b; i < e; ++i) {
       if (first_row[i] >= rows_from) continue;

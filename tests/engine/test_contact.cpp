@@ -9,6 +9,7 @@
 #include "engine/contact_batch.h"
 #include "engine/rng.h"
 #include "engine/simulation.h"
+#include "tests/engine/lattice_scene.h"
 
 using namespace hopper;
 
@@ -296,19 +297,7 @@ TEST(Contact, AGasOfManyBlocksKeepsItsMomentumOnAnyTeam) {
     Params p;
     p.run.threads = threads;
     p.contact.gamma_hz = 0;
-    Scene scene;
-    Rng rng(23, 4);
-    for (int r = 0; r < 120; ++r)
-      for (int c = 0; c < 104; ++c) {
-        Scene::Grain g;
-        g.d = kD * rng.uniform(0.9, 1.0);
-        g.x = (c + 0.5 * (r % 2)) * 0.93 * kD;
-        g.y = r * 0.82 * kD;
-        g.vx = rng.uniform(-10.0, 10.0);
-        g.vy = rng.uniform(-10.0, 10.0);
-        scene.grains.push_back(g);
-      }
-    Simulation sim(p, scene);
+    Simulation sim(p, test::compressed_lattice(120, 104, kD, 23, 4));
     sim.set_adaptive_team(false);   // every step on the team
     const auto momentum = [&](double& px, double& py, double& scale) {
       const Grains& g = sim.grains();

@@ -3,14 +3,16 @@
 // toward equal times; and a step's results the same for any split.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
-#include <numeric>
+#include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
-#include "engine/rng.h"
 #include "engine/simulation.h"
 #include "engine/team_split.h"
+#include "tests/engine/lattice_scene.h"
 
 using namespace hopper;
 
@@ -103,23 +105,10 @@ namespace {
 
 // a gas over many blocks (12,480 grains, 49 blocks), as the contact tests'
 Simulation* make_gas(int threads) {
-  constexpr double kD = 0.1;   // cm
   Params p;
   p.run.threads = threads;
   p.contact.gamma_hz = 0;
-  Scene scene;
-  Rng rng(23, 4);
-  for (int r = 0; r < 120; ++r)
-    for (int c = 0; c < 104; ++c) {
-      Scene::Grain g;
-      g.d = kD * rng.uniform(0.9, 1.0);
-      g.x = (c + 0.5 * (r % 2)) * 0.93 * kD;
-      g.y = r * 0.82 * kD;
-      g.vx = rng.uniform(-10.0, 10.0);
-      g.vy = rng.uniform(-10.0, 10.0);
-      scene.grains.push_back(g);
-    }
-  auto* sim = new Simulation(p, scene);
+  auto* sim = new Simulation(p, test::compressed_lattice(120, 104, 0.1, 23, 4));
   sim->set_adaptive_team(false);   // every step on the team
   return sim;
 }
