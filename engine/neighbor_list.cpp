@@ -370,11 +370,11 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
   first_row.resize(n);
   // on a team, thread t takes the grains of an even split (whole blocks,
-  // team_first, where the force phase's split starts): their rows, and their columns in the transposed
-  // index, whose entries are those of its own rows and the few of lower
-  // threads' rows that reach into its grains (spilled by those threads, in
-  // entry order); each column's entries stay in increasing entry order, so
-  // that the index is the same for any split
+  // team_first, where the force phase's split starts): their rows, and
+  // their columns in the transposed index, whose entries are those of its
+  // own rows and the few of lower threads' rows that reach into its grains
+  // (spilled by those threads, in entry order); each column's entries stay
+  // in increasing entry order, so that the index is the same for any split
   const int T = pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
   s_spill.resize(static_cast<size_t>(T));
   s_count.assign(static_cast<size_t>(T), 0);
@@ -456,7 +456,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     const size_t q0 = offset, q1 = offset + s_count[static_cast<size_t>(t)];
     std::fill(tf.begin() + static_cast<std::ptrdiff_t>(2 * q0),
               tf.begin() + static_cast<std::ptrdiff_t>(2 * q1), 0.0);
-    std::fill(tt.begin() + static_cast<std::ptrdiff_t>(q0), tt.begin() + static_cast<std::ptrdiff_t>(q1), 0.0);
+    std::fill(tt.begin() + static_cast<std::ptrdiff_t>(q0),
+              tt.begin() + static_cast<std::ptrdiff_t>(q1), 0.0);
     for (size_t j = b; j < e; ++j) {
       const uint32_t first = j == b ? offset : ptrow[j];
       first_row[j] = first < ptrow[j + 1] ? owner[ptk[first]] : UINT32_MAX;
