@@ -367,7 +367,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   wm.resize(wcol.size());
   trow.assign(n + 1, 0);
   s_fill.resize(n);
-  block_first_row.assign((n + kBlock - 1) / kBlock, UINT32_MAX);
+  block_first_row.assign(blocks_of(n), UINT32_MAX);
   first_row.resize(n);
   // on a team, thread t takes the grains of an even split (whole blocks,
   // team_first, where the force phase's split starts): their rows, and

@@ -57,11 +57,13 @@ struct NeighborList {
   static constexpr unsigned kBlockShift = 8;
   static constexpr size_t kBlock = size_t{1} << kBlockShift;
   static bool same_block(uint32_t i, uint32_t j) { return ((i ^ j) >> kBlockShift) == 0; }
+  // the blocks of n grains (the last one may be short)
+  static size_t blocks_of(size_t n) { return (n + kBlock - 1) / kBlock; }
   // the first slot of thread t of a team of T over n grains: whole blocks,
   // split as evenly as they go (the list's index; the force phase starts
   // from the same split and moves it by the threads' times, team_split.h)
   static size_t team_first(size_t n, int t, int T) {
-    const size_t blocks = (n + kBlock - 1) / kBlock;
+    const size_t blocks = blocks_of(n);
     return std::min(n, blocks * static_cast<size_t>(t) / static_cast<size_t>(T) * kBlock);
   }
 

@@ -679,7 +679,7 @@ bool Simulation::list_expired(double max_d2) const {
 }
 
 void Simulation::fit_team_cuts(size_t n, int threads) {
-  const size_t blocks = (n + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  const size_t blocks = NeighborList::blocks_of(n);
   if (team_cuts_.size() != static_cast<size_t>(threads) + 1)
     team_cuts_ = even_cuts(blocks, threads);
   else if (team_cuts_.back() != blocks)
@@ -688,7 +688,7 @@ void Simulation::fit_team_cuts(size_t n, int threads) {
 
 void Simulation::set_team_cuts(const std::vector<size_t>& cuts) {
   const int T = pool_->size();
-  const size_t blocks = (g_.size() + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  const size_t blocks = NeighborList::blocks_of(g_.size());
   bool ok = cuts.size() == static_cast<size_t>(T) + 1 && cuts.front() == 0 && cuts.back() == blocks;
   for (size_t t = 0; ok && t + 1 < cuts.size(); ++t) ok = cuts[t] <= cuts[t + 1];
   if (!ok)

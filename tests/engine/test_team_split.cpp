@@ -29,7 +29,7 @@ TEST(TeamSplit, EvenCutsAreTheListsSplit) {
   // the blocks the list's index gives each thread (NeighborList::team_first)
   for (size_t n : {300u, 1500u, 49886u})
     for (int T : {2, 3}) {
-      const size_t blocks = (n + NeighborList::kBlock - 1) / NeighborList::kBlock;
+      const size_t blocks = NeighborList::blocks_of(n);
       const std::vector<size_t> c = even_cuts(blocks, T);
       for (int t = 0; t <= T; ++t)
         EXPECT_EQ(std::min(n, c[static_cast<size_t>(t)] * NeighborList::kBlock),
@@ -125,7 +125,7 @@ TEST(TeamSplit, ResultsAreTheSameForAnySplit) {
   alone->run(kSteps);
   const Grains& a = alone->grains();
   ASSERT_GT(alone->contact_count(), 5000);
-  const size_t blocks = (a.size() + NeighborList::kBlock - 1) / NeighborList::kBlock;
+  const size_t blocks = NeighborList::blocks_of(a.size());
   ASSERT_EQ(blocks, 49u);
   const std::vector<std::vector<size_t>> splits{
       {0, 1, blocks}, {0, blocks - 1, blocks}, {0, 17, blocks}, {0, 1, 2, blocks},
