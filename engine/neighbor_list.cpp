@@ -153,36 +153,38 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   // the rows: each grain's partners in its own and the eight neighbouring
   // cells, rows of contiguous grains on each thread into its own part, the
   // parts then joined in grain order (the list is the same for any split)
-  row.assign(n + 1, 0);
-  wrow.assign(n + 1, 0);
-  const int T = pool && n >= 256 ? pool->size() : 1;
+  // (every row's count is written by the scan, and summed after it)
+  row.resize(n + 1);
+  wrow.resize(n + 1);
+  row[0] = wrow[0] = 0;
+  const int T = pool && n >= 2 * kBlock ? pool->size() : 1;
   // a row found: kept in slot order (the force sums then follow the memory
   // order), each entry's spring restored from the staged ones of its grain,
   // matched by the partner's stable id (key)
   // (by slot: the old row, in increasing partner order as every row, merged
   // with the new one; a spring of zero is restored as +0, as by ids, where
   // only the springs that are not zero are saved)
-  auto sort_and_restore = [springs_by_slot](BigVector<uint32_t>& cols, BigVector<double>& dss,
-                                            size_t first, uint32_t s0, uint32_t s1,
+  auto sort_and_restore = [springs_by_slot](uint32_t* __restrict cols, double* __restrict dss,
+                                            size_t count, uint32_t s0, uint32_t s1,
                                             const std::vector<Staged>& staged_of, auto key,
                                             const uint32_t* ocol, const double* ods, uint32_t o0,
                                             uint32_t o1) {
-    insertion_sort(cols.data() + first, cols.data() + cols.size());
+    insertion_sort(cols, cols + count);
     if (springs_by_slot) {
       uint32_t q = o0;
-      for (size_t k = first; k < cols.size(); ++k) {
+      for (size_t k = 0; k < count; ++k) {
         while (q < o1 && ocol[q] < cols[k]) ++q;
         const double sp = q < o1 && ocol[q] == cols[k] ? ods[q] : 0.0;
-        dss.push_back(sp != 0.0 ? sp : 0.0);
+        dss[k] = sp + 0.0;   // (-0 + 0 is +0; any other value is itself)
       }
       return;
     }
-    for (size_t k = first; k < cols.size(); ++k) {
+    for (size_t k = 0; k < count; ++k) {
       double sp = 0;
       const uint32_t id = key(cols[k]);
       for (uint32_t q = s0; q < s1; ++q)
         if (staged_of[q].other == id) sp = staged_of[q].ds;
-      dss.push_back(sp);
+      dss[k] = sp;
     }
   };
   const uint32_t* orow = springs_by_slot ? s_old_row.data() : nullptr;
@@ -191,11 +193,14 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   const uint32_t* owrow = springs_by_slot ? s_old_wrow.data() : nullptr;
   const uint32_t* owcol = s_old_wcol.data();
   const double* owds = s_old_wds.data();
+  // room for `need` entries: the part's arrays only grow (by at least an
+  // eighth of what they hold, or to the room they already have), their
+  // entries past the count unused
+  const auto room = [](auto& v, size_t need) {
+    if (need > v.size()) v.resize(std::max({need, v.size() + v.size() / 8, v.capacity()}));
+  };
   auto scan = [&](size_t b, size_t e, RowPart& P) {
-    P.col.clear();
-    P.ds.clear();
-    P.wcol.clear();
-    P.wds.clear();
+    size_t nc = 0, nw = 0;   // the part's entries
     // local pointers: the rows' appends cannot alias the grains read
     const double* __restrict gx = g.x.data();
     const double* __restrict gy = g.y.data();
@@ -215,16 +220,15 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       const int x0 = std::max(pcx[i] - 1, 0), x1 = std::min(pcx[i] + 1, nx - 1);
       const int y0 = std::max(pcy[i] - 1, 0), y1 = std::min(pcy[i] + 1, ny - 1);
       // the candidates' count bounds the row: the row's entries are
-      // appended without a branch into room for all of them
+      // written without a branch into room for all of them
       size_t cand = 0, wcand = 0;
       for (int yy = y0; yy <= y1; ++yy) {
         const size_t c0 = static_cast<size_t>(yy) * nx;
         cand += cs[c0 + x1 + 1] - cs[c0 + x0];
         wcand += wcs[c0 + x1 + 1] - wcs[c0 + x0];
       }
-      const size_t first = P.col.size();
-      P.col.resize(first + cand);
-      uint32_t* __restrict out = P.col.data() + first;
+      room(P.col, nc + cand);
+      uint32_t* __restrict out = P.col.data() + nc;
       size_t t = 0;
       // the cells x0..x1 of a row of cells are one range of cell_items:
       // every grain of the three ranges tested without a branch, those
@@ -240,17 +244,17 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
           t += (j > i) & (dx * dx + dy * dy < cut * cut);
         }
       }
-      P.col.resize(first + t);
-      sort_and_restore(P.col, P.ds, first, orow ? 0 : stage_row[i], orow ? 0 : stage_row[i + 1],
-                       staged, [](uint32_t j) { return j; }, ocol, ods, orow ? orow[i] : 0,
-                       orow ? orow[i + 1] : 0);
+      room(P.ds, nc + t);
+      sort_and_restore(out, P.ds.data() + nc, t, orow ? 0 : stage_row[i],
+                       orow ? 0 : stage_row[i + 1], staged, [](uint32_t j) { return j; }, ocol,
+                       ods, orow ? orow[i] : 0, orow ? orow[i + 1] : 0);
+      nc += t;
       row[i + 1] = static_cast<uint32_t>(t);
 
-      const size_t wfirst = P.wcol.size();
       size_t wt = 0;
       if (wcand > 0) {
-        P.wcol.resize(wfirst + wcand);
-        uint32_t* __restrict wout = P.wcol.data() + wfirst;
+        room(P.wcol, nw + wcand);
+        uint32_t* __restrict wout = P.wcol.data() + nw;
         for (int yy = y0; yy <= y1; ++yy) {
           const size_t c0 = static_cast<size_t>(yy) * nx;
           for (uint32_t q = wcs[c0 + x0]; q < wcs[c0 + x1 + 1]; ++q) {
@@ -261,13 +265,17 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
             wt += dx * dx + dy * dy < cut * cut;
           }
         }
-        P.wcol.resize(wfirst + wt);
+        room(P.wds, nw + wt);
+        sort_and_restore(wout, P.wds.data() + nw, wt, owrow ? 0 : wstage_row[i],
+                         owrow ? 0 : wstage_row[i + 1], wstaged,
+                         [&](uint32_t k) { return w.id[k]; }, owcol, owds, owrow ? owrow[i] : 0,
+                         owrow ? owrow[i + 1] : 0);
+        nw += wt;
       }
-      sort_and_restore(P.wcol, P.wds, wfirst, owrow ? 0 : wstage_row[i],
-                       owrow ? 0 : wstage_row[i + 1], wstaged, [&](uint32_t k) { return w.id[k]; },
-                       owcol, owds, owrow ? owrow[i] : 0, owrow ? owrow[i + 1] : 0);
       wrow[i + 1] = static_cast<uint32_t>(wt);
     }
+    P.nc = nc;
+    P.nw = nw;
   };
   if (T == 1) {
     // one part: the list's own arrays
@@ -277,34 +285,57 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
     ds = std::move(P.ds);
     wcol = std::move(P.wcol);
     wds = std::move(P.wds);
+    col.resize(P.nc);   // (shrinking: the room is kept for the next build)
+    ds.resize(P.nc);
+    wcol.resize(P.nw);
+    wds.resize(P.nw);
+    for (size_t i = 0; i < n; ++i) {
+      row[i + 1] += row[i];
+      wrow[i + 1] += wrow[i];
+    }
   } else {
+    // thread t finds the rows of the grains it takes in the force phase's
+    // even split (team_first), then copies them to their place in the list
+    // and sums their counts: the entries it writes are those its forces
+    // read first
     s_parts.resize(static_cast<size_t>(T));
     pool->run([&](int t) {
-      const size_t b = n * static_cast<size_t>(t) / static_cast<size_t>(T);
-      const size_t e = n * static_cast<size_t>(t + 1) / static_cast<size_t>(T);
-      scan(b, e, s_parts[static_cast<size_t>(t)]);
+      scan(team_first(n, t, T), team_first(n, t + 1, T), s_parts[static_cast<size_t>(t)]);
     });
-    col.clear();
-    ds.clear();
-    wcol.clear();
-    wds.clear();
+    size_t m = 0, wm_total = 0;
     for (const RowPart& P : s_parts) {
-      col.insert(col.end(), P.col.begin(), P.col.end());
-      ds.insert(ds.end(), P.ds.begin(), P.ds.end());
-      wcol.insert(wcol.end(), P.wcol.begin(), P.wcol.end());
-      wds.insert(wds.end(), P.wds.begin(), P.wds.end());
+      m += P.nc;
+      wm_total += P.nw;
     }
-  }
-  for (size_t i = 0; i < n; ++i) {
-    row[i + 1] += row[i];
-    wrow[i + 1] += wrow[i];
+    // (resize fills only what an array grows by; every entry is copied below)
+    col.resize(m);
+    ds.resize(m);
+    wcol.resize(wm_total);
+    wds.resize(wm_total);
+    pool->run([&](int t) {
+      size_t off = 0, woff = 0;
+      for (int u = 0; u < t; ++u) {
+        off += s_parts[static_cast<size_t>(u)].nc;
+        woff += s_parts[static_cast<size_t>(u)].nw;
+      }
+      const RowPart& P = s_parts[static_cast<size_t>(t)];
+      std::copy_n(P.col.data(), P.nc, col.data() + off);
+      std::copy_n(P.ds.data(), P.nc, ds.data() + off);
+      std::copy_n(P.wcol.data(), P.nw, wcol.data() + woff);
+      std::copy_n(P.wds.data(), P.nw, wds.data() + woff);
+      uint32_t r = static_cast<uint32_t>(off), wr = static_cast<uint32_t>(woff);
+      for (size_t i = team_first(n, t, T), e = team_first(n, t + 1, T); i < e; ++i) {
+        row[i + 1] = r += row[i + 1];
+        wrow[i + 1] = wr += wrow[i + 1];
+      }
+    });
   }
   index_entries(g, pool, &g);   // and x_ref, y_ref
   ++builds;
 }
 
 void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_before,
-                                const Grains& g) {
+                                const Grains& g, ThreadPool* pool) {
   // old slot -> new slot, UINT32_MAX for the grains that leave
   auto& map = s_map;
   map.assign(n_before, 0);
@@ -348,7 +379,7 @@ void NeighborList::remove_slots(const std::vector<uint32_t>& gone, size_t n_befo
   ds.resize(out);
   wcol.resize(wout);
   wds.resize(wout);
-  index_entries(g);
+  index_entries(g, pool);
 }
 
 }  // namespace hopper
@@ -365,7 +396,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   tpos.resize(m);
   wowner.resize(wcol.size());
   wm.resize(wcol.size());
-  trow.assign(n + 1, 0);
+  trow.resize(n + 1);   // (each thread clears its grains' counts)
+  trow[0] = 0;
   s_fill.resize(n);
   block_first_row.assign(blocks_of(n), UINT32_MAX);
   first_row.resize(n);
@@ -391,6 +423,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     const size_t b = team_first(n, t, T), e = team_first(n, t + 1, T);
     std::vector<uint32_t>& spill = s_spill[static_cast<size_t>(t)];
     spill.clear();
+    // (only this thread counts into its columns until the next phase)
+    std::fill(ptrow + b + 1, ptrow + e + 1, 0u);
     for (size_t i = b; i < e; ++i) {
       const double im = inv_m[i], ri = 0.5 * d[i];
       for (uint32_t k = row[i]; k < row[i + 1]; ++k) {

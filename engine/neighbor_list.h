@@ -122,8 +122,10 @@ struct NeighborList {
   // Drops the grains in `gone` (sorted slots) from the list and renumbers
   // the rest as a compaction of the grain arrays would, keeping every
   // remaining pair and spring: removing grains needs no rebuild.
-  // `g` is the grains after their compaction.
-  void remove_slots(const std::vector<uint32_t>& gone, size_t n_before, const Grains& g);
+  // `g` is the grains after their compaction. With a pool, the index is
+  // made on its threads (the same index).
+  void remove_slots(const std::vector<uint32_t>& gone, size_t n_before, const Grains& g,
+                    ThreadPool* pool = nullptr);
 
   // scratch of build() and remove_slots(), kept to avoid allocating
   struct Staged { uint32_t other; double ds; };
@@ -131,11 +133,12 @@ struct NeighborList {
   std::vector<std::pair<uint32_t, Staged>> s_tmp;
   std::vector<Staged> s_staged, s_wstaged;
   std::vector<int> s_cx, s_cy;   // bin(): the cell column and row of each slot
-  struct RowPart {
+  struct RowPart {   // the first nc entries of col and ds, nw of wcol and wds
     BigVector<uint32_t> col;
     BigVector<double> ds;
     BigVector<uint32_t> wcol;
     BigVector<double> wds;
+    size_t nc = 0, nw = 0;
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
   std::vector<std::vector<uint32_t>> s_spill;   // index_entries: entries into a later thread's columns

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -363,14 +364,29 @@ void Simulation::advance_walls() {
 // the list
 
 void Simulation::permute(const std::vector<uint32_t>& order) {
-  BigVector<double> tmp;
-  for (auto* v : {&g_.x, &g_.y, &g_.vx, &g_.vy, &g_.ax, &g_.ay, &g_.omega, &g_.alpha, &g_.d,
-                  &g_.m, &g_.inv_m, &g_.inv_I, &g_.x_ref, &g_.y_ref})
-    apply_order(*v, order, tmp);
-  BigVector<float> tf;
-  apply_order(g_.layer, order, tf);
-  BigVector<uint32_t> tu;
-  apply_order(g_.id, order, tu);
+  // the arrays are reordered one by one; on a team, each thread takes every
+  // T-th of them
+  BigVector<double>* const dv[] = {&g_.x,  &g_.y,     &g_.vx,    &g_.vy,    &g_.ax,
+                                   &g_.ay, &g_.omega, &g_.alpha, &g_.d,     &g_.m,
+                                   &g_.inv_m, &g_.inv_I, &g_.x_ref, &g_.y_ref};
+  constexpr size_t kArrays = std::size(dv) + 2;   // and layer, id
+  const int T = team_now_ && order.size() >= 2 * NeighborList::kBlock ? pool_->size() : 1;
+  const auto part = [&](int t) {
+    BigVector<double> tmp;
+    for (size_t a = static_cast<size_t>(t); a < kArrays; a += static_cast<size_t>(T)) {
+      if (a < std::size(dv)) {
+        apply_order(*dv[a], order, tmp);
+      } else if (a == std::size(dv)) {
+        BigVector<float> tf;
+        apply_order(g_.layer, order, tf);
+      } else {
+        BigVector<uint32_t> tu;
+        apply_order(g_.id, order, tu);
+      }
+    }
+  };
+  if (T == 1) part(0);
+  else pool_->run(part);
 }
 
 void Simulation::invalidate() {
@@ -861,7 +877,8 @@ void Simulation::remove_slots(const std::vector<uint32_t>& slots) {
   const size_t n_before = g_.size();
   permute(keep);  // an order shorter than the arrays compacts them
   // the list follows the compaction, unless it is to be rebuilt anyway
-  if (!need_rebuild_ && nl_.row.size() == n_before + 1) nl_.remove_slots(slots, n_before, g_);
+  if (!need_rebuild_ && nl_.row.size() == n_before + 1)
+    nl_.remove_slots(slots, n_before, g_, team_now_ ? pool_.get() : nullptr);
   else need_rebuild_ = true;
 }
 

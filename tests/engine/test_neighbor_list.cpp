@@ -186,7 +186,9 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
     for (uint32_t q = alone.trow[j]; q < alone.trow[j + 1]; ++q) {
       ASSERT_EQ(alone.col[alone.tk[q]], j);
       ASSERT_FALSE(NeighborList::same_block(alone.owner[alone.tk[q]], static_cast<uint32_t>(j)));
-      if (q > alone.trow[j]) ASSERT_LT(alone.tk[q - 1], alone.tk[q]);
+      if (q > alone.trow[j]) {
+        ASSERT_LT(alone.tk[q - 1], alone.tk[q]);
+      }
     }
   // each grain's first row: the lowest row of a pair across blocks that
   // has the grain as partner (none: UINT32_MAX), from the entries
