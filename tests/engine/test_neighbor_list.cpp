@@ -233,6 +233,77 @@ std::vector<std::pair<int, int>> binned_cells(int nx, int ny, uint64_t seed) {
   return out;
 }
 
+// the grains of `g` but those in `gone` (sorted slots), in slot order, as
+// the simulation compacts its arrays
+Grains compacted(const Grains& g, const std::vector<uint32_t>& gone) {
+  std::vector<uint32_t> keep;
+  for (uint32_t i = 0, q = 0; i < g.size(); ++i) {
+    if (q < gone.size() && gone[q] == i) ++q;
+    else keep.push_back(i);
+  }
+  Grains c;
+  resize_grains(c, keep.size());
+  for (size_t k = 0; k < keep.size(); ++k) {
+    const uint32_t i = keep[k];
+    c.x[k] = g.x[i];
+    c.y[k] = g.y[i];
+    c.d[k] = g.d[i];
+    c.m[k] = g.m[i];
+    c.inv_m[k] = g.inv_m[i];
+    c.id[k] = g.id[i];
+  }
+  return c;
+}
+
+// Removing grains from a list keeps every other pair and its spring: the
+// list is the one a build by ids gives at the same positions, its index
+// too, and the same on a team as alone.
+TEST(NeighborList, RemovingGrainsKeepsTheRestAsABuildWould) {
+  Grains g;
+  WallGrains w;
+  pile(g, w, 17);
+  const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
+  NeighborList L = fresh_list();
+  L.build(g, w, kSkin, max_id, false, nullptr);
+  give_springs(L, 19);
+  for (double& s : L.ds) s += 0.0;   // (a build by ids restores a -0 spring as +0)
+  for (double& s : L.wds) s += 0.0;
+  // every twentieth grain, and a run of grains across a block's edge
+  std::vector<uint32_t> gone;
+  for (uint32_t i = 0; i < g.size(); ++i)
+    if (i % 20 == 3 || (i >= 250 && i < 262)) gone.push_back(i);
+  Grains c = compacted(g, gone);
+  ASSERT_GE(c.size(), 2 * NeighborList::kBlock);   // a team of two takes a block each
+
+  NeighborList by_ids = L;
+  by_ids.save_history(g, w);
+  by_ids.build(c, w, kSkin, max_id, false, nullptr);
+  NeighborList alone = L;
+  alone.remove_slots(gone, g.size(), c);
+  ThreadPool pool(2);
+  NeighborList team = L;
+  team.remove_slots(gone, g.size(), c, &pool);
+  size_t springs = 0;
+  for (double s : alone.ds) springs += s != 0.0;
+  EXPECT_GT(springs, alone.ds.size() / 2);
+  for (const NeighborList* M : {&alone, &team}) {
+    expect_same_bits(M->row, by_ids.row, "row");
+    expect_same_bits(M->col, by_ids.col, "col");
+    expect_same_bits(M->ds, by_ids.ds, "ds");
+    expect_same_bits(M->wrow, by_ids.wrow, "wrow");
+    expect_same_bits(M->wcol, by_ids.wcol, "wcol");
+    expect_same_bits(M->wds, by_ids.wds, "wds");
+    expect_same_bits(M->owner, by_ids.owner, "owner");
+    expect_same_bits(M->m_eff, by_ids.m_eff, "m_eff");
+    expect_same_bits(M->R, by_ids.R, "R");
+    expect_same_bits(M->trow, by_ids.trow, "trow");
+    expect_same_bits(M->tk, by_ids.tk, "tk");
+    expect_same_bits(M->first_row, by_ids.first_row, "first_row");
+    expect_same_bits(M->block_first_row, by_ids.block_first_row, "block_first_row");
+    expect_same_bits(M->wowner, by_ids.wowner, "wowner");
+  }
+}
+
 TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
   constexpr int T = NeighborList::kTile;
   // at most a tile wide: row by row of cells
