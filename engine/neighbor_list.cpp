@@ -232,11 +232,21 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       size_t t = 0;
       // the cells x0..x1 of a row of cells are one range of cell_items:
       // every grain of the three ranges tested without a branch, those
-      // above slot i and within reach taken
+      // above slot i and within reach taken. The cells at the start of a
+      // row whose grains all have lower slots are passed over (a cell's
+      // grains are in slot order, its last the highest): with the slots
+      // sorted by cell, the row below and the cell to the left, whose
+      // pairs with this grain are in their rows
       for (int yy = y0; yy <= y1; ++yy) {
         const size_t c0 = static_cast<size_t>(yy) * nx;
         const uint32_t q_end = cs[c0 + x1 + 1];
-        for (uint32_t q = cs[c0 + x0]; q < q_end; ++q) {
+        uint32_t q_begin = cs[c0 + x0];
+        for (size_t c = c0 + x0; c <= c0 + x1; ++c) {
+          if (cs[c + 1] > cs[c] && ci[cs[c + 1] - 1] > i) break;
+          q_begin = cs[c + 1];
+        }
+        while (q_begin < q_end && ci[q_begin] <= i) ++q_begin;
+        for (uint32_t q = q_begin; q < q_end; ++q) {
           const uint32_t j = ci[q];
           const double dx = gx[j] - xi, dy = gy[j] - yi;
           const double cut = ri + 0.5 * gd[j] + sk;

@@ -1,7 +1,8 @@
-// NeighborList: a rebuild carries every spring over, whether by slot (the
-// list still in the grains' slots) or by the saved ids, to the same bits;
-// with a team the rows are the same; bin() orders the slots by tiles of
-// cells.
+// NeighborList: the list holds every pair within reach in any order of the
+// slots; a rebuild carries every spring over, whether by slot (the list
+// still in the grains' slots) or by the saved ids, to the same bits; with a
+// team the rows are the same; removing grains keeps the rest as a build
+// would; bin() orders the slots by tiles of cells.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -231,6 +232,82 @@ std::vector<std::pair<int, int>> binned_cells(int nx, int ny, uint64_t seed) {
   for (uint32_t s : L.order)
     out.emplace_back(static_cast<int>(g.x[s]), static_cast<int>(g.y[s]));
   return out;
+}
+
+// the grains of `g` in the slots of `order` (order[k]: the slot that goes to k)
+Grains reordered(const Grains& g, const std::vector<uint32_t>& order) {
+  Grains c;
+  resize_grains(c, order.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const uint32_t i = order[k];
+    c.x[k] = g.x[i];
+    c.y[k] = g.y[i];
+    c.d[k] = g.d[i];
+    c.m[k] = g.m[i];
+    c.inv_m[k] = g.inv_m[i];
+    c.id[k] = g.id[i];
+  }
+  return c;
+}
+
+// every pair closer than its reach plus the skin, once, in the row of its
+// lower slot, and every grain-wall pair, against all pairs tested
+void expect_every_pair_within_reach(const NeighborList& L, const Grains& g, const WallGrains& w,
+                                    const char* what) {
+  const size_t n = g.size();
+  ASSERT_EQ(L.row.size(), n + 1) << what;
+  size_t pairs = 0, wpairs = 0;
+  for (size_t i = 0; i < n; ++i) {
+    std::vector<uint32_t> want, wwant;
+    for (size_t j = i + 1; j < n; ++j) {
+      const double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+      const double cut = 0.5 * g.d[i] + 0.5 * g.d[j] + kSkin;
+      if (dx * dx + dy * dy < cut * cut) want.push_back(static_cast<uint32_t>(j));
+    }
+    for (size_t k = 0; k < w.size(); ++k) {
+      const double dx = w.x[k] - g.x[i], dy = w.y[k] - g.y[i];
+      const double cut = 0.5 * g.d[i] + 0.5 * w.d[k] + kSkin;
+      if (dx * dx + dy * dy < cut * cut) wwant.push_back(static_cast<uint32_t>(k));
+    }
+    const std::vector<uint32_t> got(L.col.begin() + L.row[i], L.col.begin() + L.row[i + 1]);
+    const std::vector<uint32_t> wgot(L.wcol.begin() + L.wrow[i], L.wcol.begin() + L.wrow[i + 1]);
+    ASSERT_EQ(got, want) << what << ", the row of slot " << i;
+    ASSERT_EQ(wgot, wwant) << what << ", the wall row of slot " << i;
+    pairs += want.size();
+    wpairs += wwant.size();
+  }
+  EXPECT_GT(pairs, 2 * n) << what;
+  EXPECT_GT(wpairs, kSide / 2) << what;
+}
+
+// The list holds every pair within reach, whatever the order of the slots:
+// random, sorted by cell (where a build passes over the cells whose grains
+// all have lower slots), and sorted, then moved (the slots' order no longer
+// the cells'), alone and on a team.
+TEST(NeighborList, ListsEveryPairWithinReachInAnyOrderOfSlots) {
+  Grains random;
+  WallGrains w;
+  pile(random, w, 23);
+  const uint32_t max_id = static_cast<uint32_t>(random.size() - 1);
+  NeighborList sorter = fresh_list();
+  sorter.bin(random);
+  Grains sorted = reordered(random, sorter.order);
+  Grains moved = sorted;
+  Rng rng(29, 4);
+  for (size_t i = 0; i < moved.size(); ++i) {
+    moved.x[i] += rng.uniform(-0.06, 0.06);
+    moved.y[i] += rng.uniform(-0.06, 0.06);
+  }
+  ThreadPool pool(2);
+  for (Grains* g : {&random, &sorted, &moved}) {
+    const char* what = g == &random ? "random slots" : g == &sorted ? "sorted slots" : "moved";
+    NeighborList alone = fresh_list();
+    alone.build(*g, w, kSkin, max_id, false, nullptr);
+    expect_every_pair_within_reach(alone, *g, w, what);
+    NeighborList team = fresh_list();
+    team.build(*g, w, kSkin, max_id, false, &pool);
+    expect_every_pair_within_reach(team, *g, w, what);
+  }
 }
 
 // the grains of `g` but those in `gone` (sorted slots), in slot order, as
