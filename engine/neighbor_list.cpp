@@ -47,7 +47,7 @@ void NeighborList::save_history(const Grains& g, const WallGrains& w) {
   }
 }
 
-void NeighborList::bin(const Grains& g) {
+void NeighborList::bin(const Grains& g, ThreadPool* pool, bool with_order) {
   const size_t n = g.size();
   const size_t ncell = static_cast<size_t>(grid.nx) * grid.ny;
   cell_start.assign(ncell + 1, 0);
@@ -55,15 +55,23 @@ void NeighborList::bin(const Grains& g) {
   cell_of.resize(n);
   s_cx.resize(n);
   s_cy.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    grid.cell_xy(g.x[i], g.y[i], s_cx[i], s_cy[i]);
-    cell_of[i] = static_cast<uint32_t>(s_cy[i] * grid.nx + s_cx[i]);
-    ++cell_start[cell_of[i] + 1];
-  }
+  // each grain's cell (on a team, each thread those of its grains), then
+  // the grains counted by cell
+  const auto cells = [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      grid.cell_xy(g.x[i], g.y[i], s_cx[i], s_cy[i]);
+      cell_of[i] = static_cast<uint32_t>(s_cy[i] * grid.nx + s_cx[i]);
+    }
+  };
+  const int T = pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
+  if (T == 1) cells(0, n);
+  else pool->run([&](int t) { cells(team_first(n, t, T), team_first(n, t + 1, T)); });
+  for (size_t i = 0; i < n; ++i) ++cell_start[cell_of[i] + 1];
   for (size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
   cell_items.resize(n);
   s_fill.assign(cell_start.begin(), cell_start.end() - 1);
   for (size_t i = 0; i < n; ++i) cell_items[s_fill[cell_of[i]]++] = static_cast<uint32_t>(i);
+  if (!with_order) return;
   order.resize(n);
   size_t out = 0;
   const int nx = grid.nx, ny = grid.ny;
@@ -81,7 +89,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
                          bool springs_by_slot, ThreadPool* pool) {
   const size_t n = g.size();
   const int nx = grid.nx, ny = grid.ny;
-  bin(g);
+  bin(g, pool, false);
 
   // wall grains by cell
   const size_t ncell = static_cast<size_t>(nx) * ny;

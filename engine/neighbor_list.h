@@ -158,8 +158,10 @@ struct NeighborList {
   // wide is in plain row order; in a wider one, a grain's neighbours in the
   // row of cells above are a tile's width of slots away rather than the
   // hopper's, and fewer pairs cross blocks.
+  // With a pool, the grains' cells are found on its threads; without
+  // with_order, `order` is left as it was (a build needs only the cells).
   static constexpr int kTile = 64;
-  void bin(const Grains& g);
+  void bin(const Grains& g, ThreadPool* pool = nullptr, bool with_order = true);
   // Builds both lists for the grains in their current slots, restoring the
   // springs: with springs_by_slot, those of the list itself (still in the
   // grains' slots and the walls' indices, as it was built or compacted), by

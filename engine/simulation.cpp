@@ -407,7 +407,7 @@ void Simulation::rebuild() {
   if (!history_saved_ && sort) nl_.save_history(g_, w_);   // a sort moves the slots
   if (sort) {
     rebuilds_since_sort_ = 0;
-    nl_.bin(g_);
+    nl_.bin(g_, team_now_ ? pool_.get() : nullptr);
     permute(nl_.order);
   }
   nl_.build(g_, w_, skin_, static_cast<uint32_t>(std::max<int64_t>(total_, 1) - 1), by_slot,
