@@ -228,6 +228,14 @@ std::vector<std::pair<int, int>> binned_cells(int nx, int ny, uint64_t seed) {
   EXPECT_EQ(L.grid.nx, nx);
   EXPECT_EQ(L.grid.ny, ny);
   L.bin(g);
+  // the same on a team (the grains' cells found on its threads)
+  ThreadPool pool(2);
+  NeighborList M;
+  M.set_grid(0.0, nx, 0.0, ny, 1.0);
+  M.bin(g, &pool);
+  EXPECT_EQ(M.order, L.order);
+  EXPECT_EQ(M.cell_start, L.cell_start);
+  EXPECT_EQ(M.cell_items, L.cell_items);
   std::vector<std::pair<int, int>> out;
   for (uint32_t s : L.order)
     out.emplace_back(static_cast<int>(g.x[s]), static_cast<int>(g.y[s]));
