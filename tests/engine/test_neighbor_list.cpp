@@ -54,6 +54,13 @@ NeighborList fresh_list() {
   return L;
 }
 
+// the list of the grains in their slots, built alone with no springs
+NeighborList built(Grains& g, const WallGrains& w) {
+  NeighborList L = fresh_list();
+  L.build(g, w, kSkin, static_cast<uint32_t>(g.size() - 1), false, nullptr);
+  return L;
+}
+
 // every spring of both lists given a value: some not zero, some +0, some -0
 void give_springs(NeighborList& L, uint64_t seed) {
   Rng rng(seed, 2);
@@ -78,13 +85,31 @@ void expect_same_bits(const BigVector<T>& a, const BigVector<T>& b, const char* 
   }
 }
 
+// the rows, their springs and the entries' index, bit for bit
+void expect_same_list(const NeighborList& a, const NeighborList& b) {
+  expect_same_bits(a.row, b.row, "row");
+  expect_same_bits(a.col, b.col, "col");
+  expect_same_bits(a.ds, b.ds, "ds");
+  expect_same_bits(a.wrow, b.wrow, "wrow");
+  expect_same_bits(a.wcol, b.wcol, "wcol");
+  expect_same_bits(a.wds, b.wds, "wds");
+  expect_same_bits(a.owner, b.owner, "owner");
+  expect_same_bits(a.m_eff, b.m_eff, "m_eff");
+  expect_same_bits(a.R, b.R, "R");
+  expect_same_bits(a.trow, b.trow, "trow");
+  expect_same_bits(a.tk, b.tk, "tk");
+  expect_same_bits(a.block_first_row, b.block_first_row, "block_first_row");
+  expect_same_bits(a.first_row, b.first_row, "first_row");
+  expect_same_bits(a.wowner, b.wowner, "wowner");
+  expect_same_bits(a.wm, b.wm, "wm");
+}
+
 TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
   Grains g;
   WallGrains w;
   pile(g, w, 7);
-  NeighborList L = fresh_list();
   const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
-  L.build(g, w, kSkin, max_id, false, nullptr);
+  NeighborList L = built(g, w);
   ASSERT_GT(L.col.size(), g.size());       // a pile: every grain has partners
   ASSERT_GT(L.wcol.size(), kSide / 2);     // the bottom row touches the floor
   give_springs(L, 11);
@@ -108,12 +133,7 @@ TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
   by_slot_team.build(g, w, kSkin, max_id, true, &pool);
 
   for (const NeighborList* M : {&by_slot, &by_slot_team}) {
-    expect_same_bits(M->row, by_ids.row, "row");
-    expect_same_bits(M->col, by_ids.col, "col");
-    expect_same_bits(M->ds, by_ids.ds, "ds");
-    expect_same_bits(M->wrow, by_ids.wrow, "wrow");
-    expect_same_bits(M->wcol, by_ids.wcol, "wcol");
-    expect_same_bits(M->wds, by_ids.wds, "wds");
+    expect_same_list(*M, by_ids);
   }
   // the move kept most pairs, and their springs came over
   size_t kept = 0;
@@ -142,8 +162,7 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
   WallGrains w;
   pile(g, w, 5);
   const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
-  NeighborList alone = fresh_list();
-  alone.build(g, w, kSkin, max_id, false, nullptr);
+  NeighborList alone = built(g, w);
   const BigVector<double> x_ref = g.x_ref, y_ref = g.y_ref;
   for (int T : {2, 3}) {
     // the references are set again, from positions they do not hold now
@@ -163,15 +182,7 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
     }
     EXPECT_GT(reach, 10u) << T;
     ASSERT_GT(alone.tk.size(), 0u);
-    expect_same_bits(team.owner, alone.owner, "owner");
-    expect_same_bits(team.m_eff, alone.m_eff, "m_eff");
-    expect_same_bits(team.R, alone.R, "R");
-    expect_same_bits(team.trow, alone.trow, "trow");
-    expect_same_bits(team.tk, alone.tk, "tk");
-    expect_same_bits(team.block_first_row, alone.block_first_row, "block_first_row");
-    expect_same_bits(team.first_row, alone.first_row, "first_row");
-    expect_same_bits(team.wowner, alone.wowner, "wowner");
-    expect_same_bits(team.wm, alone.wm, "wm");
+    expect_same_list(team, alone);
     expect_same_bits(g.x_ref, x_ref, "x_ref");
     expect_same_bits(g.y_ref, y_ref, "y_ref");
     ASSERT_EQ(team.tf.size(), 2 * team.tk.size());
@@ -326,18 +337,7 @@ Grains compacted(const Grains& g, const std::vector<uint32_t>& gone) {
     if (q < gone.size() && gone[q] == i) ++q;
     else keep.push_back(i);
   }
-  Grains c;
-  resize_grains(c, keep.size());
-  for (size_t k = 0; k < keep.size(); ++k) {
-    const uint32_t i = keep[k];
-    c.x[k] = g.x[i];
-    c.y[k] = g.y[i];
-    c.d[k] = g.d[i];
-    c.m[k] = g.m[i];
-    c.inv_m[k] = g.inv_m[i];
-    c.id[k] = g.id[i];
-  }
-  return c;
+  return reordered(g, keep);
 }
 
 // Removing grains from a list keeps every other pair and its spring: the
@@ -348,8 +348,7 @@ TEST(NeighborList, RemovingGrainsKeepsTheRestAsABuildWould) {
   WallGrains w;
   pile(g, w, 17);
   const uint32_t max_id = static_cast<uint32_t>(g.size() - 1);
-  NeighborList L = fresh_list();
-  L.build(g, w, kSkin, max_id, false, nullptr);
+  NeighborList L = built(g, w);
   give_springs(L, 19);
   for (double& s : L.ds) s += 0.0;   // (a build by ids restores a -0 spring as +0)
   for (double& s : L.wds) s += 0.0;
@@ -372,20 +371,7 @@ TEST(NeighborList, RemovingGrainsKeepsTheRestAsABuildWould) {
   for (double s : alone.ds) springs += s != 0.0;
   EXPECT_GT(springs, alone.ds.size() / 2);
   for (const NeighborList* M : {&alone, &team}) {
-    expect_same_bits(M->row, by_ids.row, "row");
-    expect_same_bits(M->col, by_ids.col, "col");
-    expect_same_bits(M->ds, by_ids.ds, "ds");
-    expect_same_bits(M->wrow, by_ids.wrow, "wrow");
-    expect_same_bits(M->wcol, by_ids.wcol, "wcol");
-    expect_same_bits(M->wds, by_ids.wds, "wds");
-    expect_same_bits(M->owner, by_ids.owner, "owner");
-    expect_same_bits(M->m_eff, by_ids.m_eff, "m_eff");
-    expect_same_bits(M->R, by_ids.R, "R");
-    expect_same_bits(M->trow, by_ids.trow, "trow");
-    expect_same_bits(M->tk, by_ids.tk, "tk");
-    expect_same_bits(M->first_row, by_ids.first_row, "first_row");
-    expect_same_bits(M->block_first_row, by_ids.block_first_row, "block_first_row");
-    expect_same_bits(M->wowner, by_ids.wowner, "wowner");
+    expect_same_list(*M, by_ids);
   }
 }
 
