@@ -32,6 +32,10 @@ void NeighborList::set_grid(double x_min, double x_max, double y_min, double y_m
   grid.ny = std::max(1, static_cast<int>(std::ceil((y_max - y_min) / cell_cm)));
 }
 
+int NeighborList::team_size(const ThreadPool* pool, size_t n) {
+  return pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
+}
+
 void NeighborList::save_history(const Grains& g, const WallGrains& w) {
   saved_pairs.clear();
   saved_walls.clear();
@@ -63,7 +67,7 @@ void NeighborList::bin(const Grains& g, ThreadPool* pool, bool with_order) {
       cell_of[i] = static_cast<uint32_t>(s_cy[i] * grid.nx + s_cx[i]);
     }
   };
-  const int T = pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
+  const int T = team_size(pool, n);
   if (T == 1) cells(0, n);
   else pool->run([&](int t) { cells(team_first(n, t, T), team_first(n, t + 1, T)); });
   for (size_t i = 0; i < n; ++i) ++cell_start[cell_of[i] + 1];
@@ -165,7 +169,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
   row.resize(n + 1);
   wrow.resize(n + 1);
   row[0] = wrow[0] = 0;
-  const int T = pool && n >= 2 * kBlock ? pool->size() : 1;
+  const int T = team_size(pool, n);
   // a row found: kept in slot order (the force sums then follow the memory
   // order), each entry's spring restored from the staged ones of its grain,
   // matched by the partner's stable id (key)
@@ -425,7 +429,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   // own rows and the few of lower threads' rows that reach into its grains
   // (spilled by those threads, in entry order); each column's entries stay
   // in increasing entry order, so that the index is the same for any split
-  const int T = pool != nullptr && n >= 2 * kBlock ? pool->size() : 1;
+  const int T = team_size(pool, n);
   s_spill.resize(static_cast<size_t>(T));
   s_count.assign(static_cast<size_t>(T), 0);
   const auto on_team = [&](auto&& part) {

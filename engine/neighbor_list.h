@@ -59,6 +59,10 @@ struct NeighborList {
   static bool same_block(uint32_t i, uint32_t j) { return ((i ^ j) >> kBlockShift) == 0; }
   // the blocks of n grains (the last one may be short)
   static size_t blocks_of(size_t n) { return (n + kBlock - 1) / kBlock; }
+  // the threads that share the list's work over n grains: the pool's, where
+  // there is one and every thread can have a block (the results are the
+  // same either way), else 1
+  static int team_size(const ThreadPool* pool, size_t n);
   // the first slot of thread t of a team of T over n grains: whole blocks,
   // split as evenly as they go (the list's index; the force phase starts
   // from the same split and moves it by the threads' times, team_split.h)

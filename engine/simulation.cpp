@@ -370,7 +370,7 @@ void Simulation::permute(const std::vector<uint32_t>& order) {
                                    &g_.ay, &g_.omega, &g_.alpha, &g_.d,     &g_.m,
                                    &g_.inv_m, &g_.inv_I, &g_.x_ref, &g_.y_ref};
   constexpr size_t kArrays = std::size(dv) + 2;   // and layer, id
-  const int T = team_now_ && order.size() >= 2 * NeighborList::kBlock ? pool_->size() : 1;
+  const int T = NeighborList::team_size(team_now_ ? pool_.get() : nullptr, order.size());
   const auto part = [&](int t) {
     BigVector<double> tmp;
     for (size_t a = static_cast<size_t>(t); a < kArrays; a += static_cast<size_t>(T)) {
