@@ -52,6 +52,11 @@ double peak_resident_bytes();
 // (tests/bench/lammps): 30,000 steps up to 5,000 grains, 10,000 above.
 int64_t default_window_steps(int64_t particles);
 
+// Steps `sim` `steps` times (Simulation::run_batch, so that a team runs
+// its steps in as few wakes as it may) and returns the grain-steps: the
+// grains in the hopper at the start of each step, added up.
+double run_counting(Simulation& sim, int64_t steps);
+
 struct BenchResult {
   int64_t steps = 0;
   double wall_s = 0;
@@ -59,7 +64,7 @@ struct BenchResult {
   double mean_grains = 0;
 };
 
-// Steps `sim` `steps` times (whole batches of 100) and times it.
+// Steps `sim` `steps` times (whole batches of 100, run_counting) and times it.
 BenchResult time_steps(Simulation& sim, int64_t steps);
 
 // What this machine gives `copies` threads at the moment, for this code:

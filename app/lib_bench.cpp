@@ -114,6 +114,19 @@ std::unique_ptr<Simulation> make_settled_hopper(int64_t particles, int threads,
   return restore_checkpoint(*bytes, "the settled bench hopper", threads).sim;
 }
 
+double run_counting(Simulation& sim, int64_t steps) {
+  double grains = 0;
+  // (the grains in the hopper are the same at the start of each step of
+  // one run_batch)
+  for (int64_t k = 0; k < steps;) {
+    const auto in = static_cast<double>(sim.in_hopper());
+    const int64_t done = sim.run_batch(steps - k);
+    grains += in * static_cast<double>(done);
+    k += done;
+  }
+  return grains;
+}
+
 int64_t default_window_steps(int64_t particles) { return particles <= 5000 ? 30000 : 10000; }
 
 namespace {
@@ -125,10 +138,7 @@ BenchResult time_until(Simulation& sim, int64_t steps, std::atomic<bool>* stop) 
   double grains = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (stop != nullptr ? !stop->load(std::memory_order_relaxed) : r.steps < steps) {
-    for (int k = 0; k < 100; ++k) {
-      grains += static_cast<double>(sim.in_hopper());
-      sim.step();
-    }
+    grains += run_counting(sim, 100);
     r.steps += 100;
     if (stop != nullptr && r.steps >= steps) stop->store(true, std::memory_order_relaxed);
   }

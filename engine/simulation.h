@@ -64,8 +64,18 @@ class Simulation {
   ~Simulation();
 
   void step();
+  // Up to max_steps steps (at least one, for max_steps > 0), the same as
+  // step() called as often, and returns how many it took. It stops after a
+  // step in which grains left or came back, so in_hopper() is the same at
+  // the start of every step it takes. On a team, with no observers and
+  // nothing changing between the steps (no live change pending, the walls
+  // at rest, the probe and the balance not timing), its steps run in one
+  // wake of the team, until the list has to be rebuilt or grains leave:
+  // the team's threads pass from step to step without the caller's wake and
+  // join in between.
+  int64_t run_batch(int64_t max_steps);
   void run(int64_t steps) {
-    for (int64_t s = 0; s < steps; ++s) step();
+    while (steps > 0) steps -= run_batch(steps);
   }
 
   // live changes, applied at the start of the next step: any key of the
@@ -161,6 +171,9 @@ class Simulation {
   // the largest squared move over the team's drift results, cm²
   double drift_max_d2() const;
   void team_jobs();
+  // how many steps from now may run in one wake of the team (run_batch),
+  // 0 where the next one may not
+  int64_t batch_room() const;
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
@@ -201,7 +214,7 @@ class Simulation {
   // the team's work of a step, made once (they capture the simulation
   // alone): the same jobs every step, so that a woken thread of the team
   // finds them in its cache (team_jobs())
-  std::function<void(int)> team_drift_forces_, team_forces_;
+  std::function<void(int)> team_drift_forces_, team_forces_, team_batch_;
   bool team_jobs_made_ = false;
   // a thread's results of its drift, a cache line each, written by that
   // thread alone
@@ -215,6 +228,11 @@ class Simulation {
   // when they change, and whether the threads time their work this step
   alignas(64) std::vector<size_t> team_cuts_;
   bool team_timing_ = false;
+  int64_t batch_max_ = 0;           // the steps the team's run_batch wake may take
+  // run_batch's drift results: thread t's of an even step at 2t, of an odd
+  // one at 2t + 1 (a thread reads the others' of a step while the first to
+  // finish it already drifts the next)
+  std::vector<DriftSlot> batch_drift_;
   size_t team_range_begin(int t, size_t n) const {
     return std::min(n, team_cuts_[static_cast<size_t>(t)] << NeighborList::kBlockShift);
   }
@@ -231,6 +249,12 @@ class Simulation {
   uint64_t reinsert_counter_ = 0;
   bool alpha_stale_ = true;         // alpha may hold torques of a step with rotation
   int64_t below_outlet_ = 0;        // grains below y_remove_ after this step's drift
+  // what the team's run_batch wake did (written by the caller's thread in it):
+  // the steps it finished, whether it stopped at a drift that expired the
+  // list (that step's forces still to come), and the grains below y_remove_
+  // after its last drift
+  int64_t batch_done_ = 0, batch_below_ = 0;
+  bool batch_expired_ = false;
   bool adaptive_team_ = true;       // set_adaptive_team()
   bool team_now_ = false;           // this step runs on the team
   bool team_pays_ = true;           // the last probe's verdict

@@ -10,15 +10,15 @@
 
 namespace {
 
+// an iteration: 100 steps (as `hopper bench` times them)
+constexpr int64_t kStepsAnIteration = 100;
+
 void BM_HopperStep(benchmark::State& state) {
   // every run from the same settled state (not timed)
   auto s = hopper::make_settled_hopper(state.range(0), static_cast<int>(state.range(1)));
   auto& sim = *s;
   double grains = 0;
-  for (auto _ : state) {
-    grains += static_cast<double>(sim.in_hopper());
-    sim.step();
-  }
+  for (auto _ : state) grains += hopper::run_counting(sim, kStepsAnIteration);
   state.counters["particle_steps_per_s"] = benchmark::Counter(grains, benchmark::Counter::kIsRate);
   state.counters["grains"] = static_cast<double>(sim.in_hopper());
 }
@@ -27,10 +27,11 @@ void BM_HopperStep(benchmark::State& state) {
 
 // the windows of `hopper bench` and of the LAMMPS peer (tests/bench/lammps):
 // 30,000 steps of the 1500-grain hopper, 10,000 of the 50,000-grain one
-BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Iterations(30000)
+// (the time is that of 100 steps)
+BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Iterations(300)
     ->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(10000)
-    ->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(100)
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 namespace {
 
@@ -45,10 +46,7 @@ void BM_SizeCurve(benchmark::State& state) {
   auto& sim = *s;
   hopper::time_steps(sim, 100);
   double grains = 0;
-  for (auto _ : state) {
-    grains += static_cast<double>(sim.in_hopper());
-    sim.step();
-  }
+  for (auto _ : state) grains += hopper::run_counting(sim, 1);
   state.counters["particle_steps_per_s"] = benchmark::Counter(grains, benchmark::Counter::kIsRate);
   state.counters["bytes_per_grain"] = (hopper::resident_bytes() - before) / n;
 }

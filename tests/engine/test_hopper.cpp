@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "engine/rng.h"
 #include "engine/simulation.h"
@@ -217,6 +219,97 @@ TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   alone.set_adaptive_team(false);
   alone.step();
   EXPECT_FALSE(alone.team_in_use());
+}
+
+namespace {
+
+// run_batch(m) on `b` against step() on its twin `a`, m going through
+// `sizes` until `steps` steps: after every call the same bits and step
+// count, and the grains in the hopper the same at the start of each step
+// the call took; returns the calls that took more than one step
+int64_t batches_against_steps(Simulation& a, Simulation& b, int64_t steps,
+                              const std::vector<int64_t>& sizes, int64_t live_change_at = -1) {
+  int64_t multi = 0;
+  for (size_t c = 0; b.steps() < steps; ++c) {
+    if (b.steps() >= live_change_at && live_change_at >= 0) {
+      a.set("hopper.theta_deg", 40.0);
+      b.set("hopper.theta_deg", 40.0);
+      live_change_at = -1;
+    }
+    const int64_t m = sizes[c % sizes.size()];
+    const int64_t in = b.in_hopper();
+    const int64_t done = b.run_batch(m);
+    EXPECT_GE(done, 1);
+    EXPECT_LE(done, m);
+    for (int64_t k = 0; k < done; ++k) {
+      EXPECT_EQ(a.in_hopper(), in) << "step " << a.steps() << " of a batch from " << in << " grains";
+      a.step();
+    }
+    EXPECT_EQ(a.steps(), b.steps());
+    if (a.state_hash() != b.state_hash()) {
+      ADD_FAILURE() << "state differs after step " << b.steps() << " (a batch of " << done << ")";
+      return multi;
+    }
+    multi += done > 1;
+  }
+  return multi;
+}
+
+Params batch_params(int threads, bool rotation) {
+  Params p;
+  p.particles.count = 600;   // three blocks: one a thread on three
+  p.particles.seed = 11;
+  p.run.threads = threads;
+  p.contact.rotation = rotation;
+  return p;
+}
+
+}  // namespace
+
+TEST(Batch, RunBatchIsItsStepsOneByOne) {
+  for (int threads : {1, 2, 3})
+    for (bool rotation : {false, true}) {
+      if (threads == 3 && rotation) continue;   // (three threads on two cores are slow)
+      SCOPED_TRACE(std::to_string(threads) + " threads, rotation " + (rotation ? "on" : "off"));
+      const Params p = batch_params(threads, rotation);
+      Simulation a(p), b(p);
+      a.set_adaptive_team(false);   // every step on the team (where there is one)
+      b.set_adaptive_team(false);
+      // up to the start of the discharge (grains leave from about step 9,500)
+      for (int k = 0; k < 9000; ++k) a.step();
+      for (int k = 0; k < 9000; ++k) b.step();
+      const int64_t builds = b.list_builds();
+      // a live change at step 11,000: the walls move for a while (no batches then)
+      const int64_t multi = batches_against_steps(a, b, 14000, {1, 2, 5, 37, 400}, 11000);
+      // the batches stopped at list builds and at grains leaving
+      EXPECT_GT(b.list_builds() - builds, 3);
+      EXPECT_GT(b.removed(), 0);
+      if (threads > 1) EXPECT_GT(multi, 10);   // on a team, many steps in one wake
+    }
+}
+
+TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
+  // the team probed against running alone, and its split balanced, as with
+  // step(): over a whole probe period, the same bits
+  // (which way the probe finds faster depends on the machine: alone, every
+  // batch is one step; on the team, batches end at the probe)
+  const Params p = batch_params(2, false);
+  Simulation a(p), b(p);
+  batches_against_steps(a, b, Simulation::kTeamPeriod + 600, {700, 3, 1000});
+  EXPECT_GT(b.list_builds(), 5);
+}
+
+TEST(Batch, ObserversSeeEveryStep) {
+  const Params p = batch_params(2, false);
+  Simulation sim(p);
+  sim.set_adaptive_team(false);
+  std::vector<int64_t> seen;
+  sim.add_observer([&](const Simulation& s) { seen.push_back(s.steps()); });
+  EXPECT_EQ(sim.run_batch(50), 1);   // one step at a time, each observed
+  sim.run(99);
+  ASSERT_EQ(seen.size(), 100u);
+  for (size_t k = 0; k < seen.size(); ++k) EXPECT_EQ(seen[k], static_cast<int64_t>(k) + 1);
+  EXPECT_EQ(sim.run_batch(0), 0);
 }
 
 TEST(TimeStep, AboveTheStabilityLimitIsRefused) {
