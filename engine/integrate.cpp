@@ -55,6 +55,43 @@ void gather_kick_range(size_t b, size_t e, double half, double gx, double gy,
 }
 
 HOPPER_CLONES
+double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double gy,
+                               double* __restrict fx, double* __restrict fy,
+                               double* __restrict cfx, double* __restrict cfy,
+                               const double* __restrict inv_m, double* __restrict vx,
+                               double* __restrict vy, double* __restrict x, double* __restrict y,
+                               const double* __restrict xr, const double* __restrict yr,
+                               double y_below, int64_t* below) {
+  const double half = 0.5 * dt;
+  int64_t mx = 0, count = 0;   // as in kick_drift_range
+  for (size_t i = b; i < e; ++i) {
+    const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
+    cfx[i] = cfy[i] = 0.0;
+    fx[i] = ai;
+    fy[i] = bi;
+    // the step's second half kick, then the next one's first
+    double ux = vx[i] + half * ai, uy = vy[i] + half * bi;
+    ux += half * ai;
+    uy += half * bi;
+    vx[i] = ux;
+    vy[i] = uy;
+    x[i] += dt * ux;
+    y[i] += dt * uy;
+    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
+    const double d2 = dx * dx + dy * dy;
+    int64_t bits;
+    std::memcpy(&bits, &d2, sizeof bits);
+    bits = d2 == d2 ? bits : 0;
+    mx = bits > mx ? bits : mx;
+    count += y[i] < y_below ? 1 : 0;
+  }
+  *below = count;
+  double out;
+  std::memcpy(&out, &mx, sizeof out);
+  return out;
+}
+
+HOPPER_CLONES
 void spin_kick_range(size_t b, size_t e, double half, const double* __restrict rtq,
                      double* __restrict ctq, const double* __restrict d,
                      const double* __restrict inv_I, double* __restrict alpha,

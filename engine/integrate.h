@@ -23,6 +23,14 @@ void gather_kick_range(size_t b, size_t e, double half, double gx, double gy, do
                        double* fy, double* cfx, double* cfy, const double* inv_m, double* vx,
                        double* vy);
 
+// The second half kick of grains [b, e) as gather_kick_range, then at once
+// the next step's half kick and drift as kick_drift_range (dt = 2 half):
+// the same operations on each grain, in the same order, in one pass.
+double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double gy, double* fx,
+                               double* fy, double* cfx, double* cfy, const double* inv_m,
+                               double* vx, double* vy, double* x, double* y, const double* xr,
+                               const double* yr, double y_below_cm, int64_t* below);
+
 // The same for the spins of grains [b, e) (rotation on): the torque is
 // ½d (rtq + ctq) (row and column sums of F_t, g cm/s²) plus the wall
 // torque already in alpha (g cm²/s²); α = torque/I, written to alpha

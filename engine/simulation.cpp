@@ -625,7 +625,8 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
   return mx;
 }
 
-void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_from) {
+double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_from,
+                                   int64_t* drift_below) {
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
@@ -665,11 +666,24 @@ void Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_fr
       if (rot) ctq[i] = ct;
     }
   }
-  gather_kick_range(b, e, half, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy);
+  if (drift_below == nullptr) {
+    gather_kick_range(b, e, half, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy);
+    if (rot) {
+      spin_kick_range(b, e, half, row_tq_.data(), ctq, g_.d.data(), g_.inv_I.data(),
+                      g_.alpha.data(), g_.omega.data());
+    }
+    return 0.0;
+  }
+  // and the next step's half kick and drift (kick_drift)
+  const double mx = gather_kick_drift_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx,
+                                            vy, g_.x.data(), g_.y.data(), g_.x_ref.data(),
+                                            g_.y_ref.data(), y_remove_, drift_below);
   if (rot) {
     spin_kick_range(b, e, half, row_tq_.data(), ctq, g_.d.data(), g_.inv_I.data(),
                     g_.alpha.data(), g_.omega.data());
+    for (size_t i = b; i < e; ++i) g_.omega[i] += half * g_.alpha[i];
   }
+  return mx;
 }
 
 double Simulation::pair_normal_force(size_t k) const {
@@ -776,114 +790,134 @@ void Simulation::team_jobs() {
     pool_->barrier(t);
     if (!list_expired(drift_max_d2())) team_forces_(t);
   };
-  // run_batch's wake: steps on the team until the list expires at a drift
-  // (that step's forces left to the caller, who rebuilds first), grains go
-  // below the outlet (the caller removes them after that step), or
-  // batch_max_ steps are done. Every thread reads the same drift results
-  // after the barrier, so all stop at the same step. Without the caller's
-  // join between two steps: a thread drifts a grain for the next step only
-  // after its gather, and the grains that the threads before it read (their
-  // rows' columns) only after those threads' forces; every thread's forces
-  // wait for the barrier after every drift. A thread reads the others'
-  // drift results of a step while the first to finish it may already
-  // publish the next: by the step's parity, in two slots.
-  team_batch_ = [this](int t) {
-    const size_t n = g_.size();
-    const int T = pool_->size();
-    const size_t b = team_range_begin(t, n), e = team_range_begin(t + 1, n);
-    const double half = 0.5 * p_.run.dt_s;
-    const int64_t max = batch_max_;
-    double m = 0;
-    int64_t below = 0;
-    const auto drift = [&](size_t i, size_t i_end) {
-      int64_t k = 0;
-      m = std::max(m, kick_drift(i, i_end, &k));
-      below += k;
-    };
-    const auto publish = [&](int64_t s) {
-      DriftSlot& mine = batch_drift_[static_cast<size_t>(2 * t) + static_cast<size_t>(s & 1)];
-      mine.max_d2 = m;
-      mine.below = below;
-      m = 0;
-      below = 0;
-    };
-    // the thread's grains [b, lead) take column entries from the rows of
-    // the threads before (first_row): those threads' forces read them, so
-    // these gather, and drift for the next step, only once those forces are
-    // done; the others right after the thread's own forces
-    size_t lead = b;
-    if (t > 0)
-      for (size_t i = e; i > b; --i)
-        if (nl_.first_row[i - 1] < b) {
-          lead = i;
-          break;
-        }
-    drift(b, e);
-    publish(0);
-    int64_t s = 0, all_below = 0;
-    bool expired = false;
-    for (; s < max; ++s) {
-      pool_->barrier(t);
-      double all_m = 0;
-      all_below = 0;
-      for (int u = 0; u < T; ++u) {
-        const DriftSlot& d = batch_drift_[static_cast<size_t>(2 * u) + static_cast<size_t>(s & 1)];
-        all_m = std::max(all_m, d.max_d2);
-        all_below += d.below;
-      }
-      if (list_expired(all_m)) {
-        expired = true;
-        break;
-      }
-      // the last step of the wake: grains below the outlet (the caller
-      // removes them after it) or the wake's steps done
-      const bool last = (outflow_enabled_ && all_below > 0) || s + 1 == max;
-      compute_forces(b, e);
-      const uint32_t forces_done = pool_->arrive(t);
-      gather_and_kick(lead, e, half, b);
-      if (!last) drift(lead, e);
-      for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
-      gather_and_kick(b, lead, half, b);
-      if (!last) drift(b, lead);
-      if (last) {
-        ++s;
-        break;
-      }
-      publish(s + 1);
-    }
-    if (t == 0) {
-      batch_done_ = s;
-      batch_below_ = all_below;
-      batch_expired_ = expired;
-    }
-  };
+  team_batch_ = [this](int t) { batch_steps(t, pool_->size()); };
 }
 
-int64_t Simulation::batch_room() const {
+// run_batch's steps, by thread t of T (alone: 0 of 1): until the list
+// expires at a drift (that step's forces left to the caller, who rebuilds
+// first), grains go below the outlet (the caller removes them after that
+// step), or batch_max_ steps are done. Every thread reads the same drift
+// results after the barrier, so all stop at the same step. Between two
+// steps there is no step boundary: each grain's gather goes on at once into
+// the next step's half kick and drift (the same operations), and on a team
+// no caller's join and wake. A thread drifts a grain for the next step only
+// after its gather, and the grains that the threads before it read (their
+// rows' columns) only after those threads' forces; every thread's forces
+// wait for the barrier after every drift. A thread reads the others' drift
+// results of a step while the first to finish it may already publish the
+// next: by the step's parity, in two slots.
+void Simulation::batch_steps(int t, int T) {
+  const size_t n = g_.size();
+  const size_t b = T > 1 ? team_range_begin(t, n) : 0, e = T > 1 ? team_range_begin(t + 1, n) : n;
+  const double half = 0.5 * p_.run.dt_s;
+  const int64_t max = batch_max_;
+  // the thread's grains [b, lead) take column entries from the rows of the
+  // threads before (first_row): those threads' forces read them, so these
+  // gather, and drift for the next step, only once those forces are done;
+  // the others right after the thread's own forces
+  size_t lead = b;
+  if (t > 0)
+    for (size_t i = e; i > b; --i)
+      if (nl_.first_row[i - 1] < b) {
+        lead = i;
+        break;
+      }
+  double m = 0;
+  int64_t below = 0;
+  const auto publish = [&](int64_t s) {
+    DriftSlot& mine = batch_drift_[static_cast<size_t>(2 * t) + static_cast<size_t>(s & 1)];
+    mine.max_d2 = m;
+    mine.below = below;
+    m = 0;
+    below = 0;
+  };
+  // the second half kick of [i, i_end), and but at the last step at once
+  // the next step's half kick and drift
+  const auto gather = [&](size_t i, size_t i_end, size_t rows_from, bool last) {
+    if (last) {
+      gather_and_kick(i, i_end, half, rows_from);
+      return;
+    }
+    int64_t k = 0;
+    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k));
+    below += k;
+  };
+  m = kick_drift(b, e, &below);
+  publish(0);
+  int64_t s = 0, all_below = 0;
+  bool expired = false;
+  for (; s < max; ++s) {
+    if (T > 1) pool_->barrier(t);
+    double all_m = 0;
+    all_below = 0;
+    for (int u = 0; u < T; ++u) {
+      const DriftSlot& d = batch_drift_[static_cast<size_t>(2 * u) + static_cast<size_t>(s & 1)];
+      all_m = std::max(all_m, d.max_d2);
+      all_below += d.below;
+    }
+    if (list_expired(all_m)) {
+      expired = true;
+      break;
+    }
+    // the last step of the batch: grains below the outlet (the caller
+    // removes them after it) or the batch's steps done
+    const bool last = (outflow_enabled_ && all_below > 0) || s + 1 == max;
+    compute_forces(b, e);
+    if (T > 1) {
+      const uint32_t forces_done = pool_->arrive(t);
+      gather(lead, e, b, last);
+      for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
+      gather(b, lead, b, last);
+    } else {
+      gather(b, e, 0, last);
+    }
+    if (last) {
+      ++s;
+      break;
+    }
+    publish(s + 1);
+  }
+  if (t == 0) {
+    batch_done_ = s;
+    batch_below_ = all_below;
+    batch_expired_ = expired;
+  }
+}
+
+int64_t Simulation::batch_room(bool& team) const {
   const int T = pool_->size();
   const size_t n = g_.size();
-  if (T < 2 || n < 2 * static_cast<size_t>(T) || !observers_.empty() || walls_moving_ ||
-      need_rebuild_ || (!p_.contact.rotation && alpha_stale_) || row_tq_.size() < n ||
-      col_fx_.size() < n)
+  team = false;
+  if (n == 0 || !observers_.empty() || walls_moving_ || need_rebuild_ ||
+      (!p_.contact.rotation && alpha_stale_) || row_tq_.size() < n || col_fx_.size() < n)
     return 0;
+  team = T > 1 && n >= 2 * static_cast<size_t>(T);
   int64_t room = INT64_MAX;
-  if (adaptive_team_) {
-    // not while probing, and only where the last probe chose the team
-    if (team_clock_ < 2 * kTeamProbe || !team_pays_) return 0;
+  if (team && adaptive_team_) {
+    // not while probing; on the team where the last probe chose it
+    if (team_clock_ < 2 * kTeamProbe) return 0;
+    team = team_pays_;
     room = kTeamPeriod - team_clock_;
   }
-  if (team_balance_) {
-    // not in the balance period's timed steps
+  if (T > 1 && team_balance_) {
     const int64_t into = steps_ % kBalancePeriod;
-    if (into < kBalanceTimed) return 0;
-    room = std::min(room, kBalancePeriod - into);
+    if (team) {
+      // not in the balance period's timed steps
+      if (into < kBalanceTimed) return 0;
+      room = std::min(room, kBalancePeriod - into);
+    } else {
+      // alone, up to the step that moves the cuts (step() takes it)
+      const int64_t to = (kBalanceTimed - 1 - into + kBalancePeriod) % kBalancePeriod;
+      room = std::min(room, to);
+    }
   }
   return room;
 }
 
 int64_t Simulation::run_batch(int64_t max_steps) {
   if (max_steps <= 0) return 0;
-  const int64_t room = std::min(max_steps, batch_room());
+  bool team = false;
+  const int64_t room = std::min(max_steps, batch_room(team));
   if (room < 2) {
     step();
     return 1;
@@ -891,27 +925,37 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   const int T = pool_->size();
   const size_t n = g_.size();
   if (p_.contact.rotation) alpha_stale_ = true;
-  team_now_ = true;
-  team_jobs();
-  fit_team_cuts(n, T);
-  if (team_timing_) team_timing_ = false;
-  if (batch_drift_.size() != 2 * static_cast<size_t>(T)) batch_drift_.assign(2 * static_cast<size_t>(T), DriftSlot{});
+  team_now_ = team;
+  if (batch_drift_.size() != 2 * static_cast<size_t>(T))
+    batch_drift_.assign(2 * static_cast<size_t>(T), DriftSlot{});
   if (batch_max_ != room) batch_max_ = room;
-  pool_->run(team_batch_);
+  if (team) {
+    team_jobs();
+    fit_team_cuts(n, T);
+    if (team_timing_) team_timing_ = false;
+    pool_->run(team_batch_);
+  } else {
+    if (T > 1) pool_->rest();
+    batch_steps(0, 1);
+  }
   int64_t done = batch_done_;
   steps_ += done;
   team_clock_ = (team_clock_ + done) % kTeamPeriod;
+  below_outlet_ = batch_below_;
   if (batch_expired_) {
     // the step whose drift expired the list, finished as step() does
     team_clock_ = (team_clock_ + 1) % kTeamPeriod;
     rebuild();
-    pool_->run(team_forces_);
+    if (team) {
+      pool_->run(team_forces_);
+    } else {
+      compute_forces(0, n);
+      gather_and_kick(0, n, 0.5 * p_.run.dt_s, 0);
+    }
     ++done;
-    below_outlet_ = batch_below_;
     handle_outflow();
     ++steps_;
   } else {
-    below_outlet_ = batch_below_;
     handle_outflow();
   }
   return done;

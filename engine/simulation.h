@@ -64,15 +64,17 @@ class Simulation {
   ~Simulation();
 
   void step();
-  // Up to max_steps steps (at least one, for max_steps > 0), the same as
-  // step() called as often, and returns how many it took. It stops after a
-  // step in which grains left or came back, so in_hopper() is the same at
-  // the start of every step it takes. On a team, with no observers and
-  // nothing changing between the steps (no live change pending, the walls
-  // at rest, the probe and the balance not timing), its steps run in one
-  // wake of the team, until the list has to be rebuilt or grains leave:
-  // the team's threads pass from step to step without the caller's wake and
-  // join in between.
+  // Up to max_steps steps (at least one, for max_steps > 0), the same bits
+  // as step() called as often, and returns how many it took. It stops after
+  // a step in which grains left or came back, so in_hopper() is the same at
+  // the start of every step it takes. With no observers and nothing
+  // changing between the steps (no live change pending, the walls at rest,
+  // the team's probe and balance not timing), it runs them as one batch,
+  // until the list has to be rebuilt or grains leave: each grain's second
+  // half kick goes on at once into the next step's half kick and drift (one
+  // pass over the grains' arrays where step() takes two), and a team passes
+  // from step to step in one wake, without the caller's join and wake in
+  // between.
   int64_t run_batch(int64_t max_steps);
   void run(int64_t steps) {
     while (steps > 0) steps -= run_batch(steps);
@@ -171,16 +173,21 @@ class Simulation {
   // the largest squared move over the team's drift results, cm²
   double drift_max_d2() const;
   void team_jobs();
-  // how many steps from now may run in one wake of the team (run_batch),
-  // 0 where the next one may not
-  int64_t batch_room() const;
+  // how many steps from now may run as one batch (run_batch), and whether
+  // on the team; 0 where the next step is step()'s
+  int64_t batch_room(bool& team) const;
+  void batch_steps(int t, int threads);
   void compute_forces(size_t begin, size_t end);
   template <bool kRotation>
   void compute_forces_impl(size_t begin, size_t end);
   // (rows_from: the grains whose columns take entries from rows before it,
   // another thread's, sum their column's entries rather than take their
   // column sums; 0: none)
-  void gather_and_kick(size_t begin, size_t end, double half_dt, size_t rows_from);
+  // With drift_below, it goes on at once into the next step's half kick and
+  // drift (as kick_drift: the largest squared move returned, the grains
+  // below y_remove_ in *drift_below); else it returns 0.
+  double gather_and_kick(size_t begin, size_t end, double half_dt, size_t rows_from,
+                         int64_t* drift_below = nullptr);
   void handle_outflow();
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);

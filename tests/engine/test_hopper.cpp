@@ -284,18 +284,20 @@ TEST(Batch, RunBatchIsItsStepsOneByOne) {
       // the batches stopped at list builds and at grains leaving
       EXPECT_GT(b.list_builds() - builds, 3);
       EXPECT_GT(b.removed(), 0);
-      if (threads > 1) EXPECT_GT(multi, 10);   // on a team, many steps in one wake
+      EXPECT_GT(multi, 10);   // many steps in one batch
     }
 }
 
 TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   // the team probed against running alone, and its split balanced, as with
   // step(): over a whole probe period, the same bits
-  // (which way the probe finds faster depends on the machine: alone, every
-  // batch is one step; on the team, batches end at the probe)
+  // (which way the probe finds faster depends on the machine; either way
+  // the batches stop at the probe and at the balance's timed steps)
   const Params p = batch_params(2, false);
   Simulation a(p), b(p);
-  batches_against_steps(a, b, Simulation::kTeamPeriod + 600, {700, 3, 1000});
+  const int64_t multi =
+      batches_against_steps(a, b, Simulation::kTeamPeriod + 600, {700, 3, 1000});
+  EXPECT_GT(multi, 5);
   EXPECT_GT(b.list_builds(), 5);
 }
 

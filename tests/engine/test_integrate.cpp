@@ -124,5 +124,45 @@ TEST(Integrate, KickDriftMovesTheGrainsAndFindsTheLargestMoveAndTheGrainsBelow) 
   EXPECT_GT(below, 0);
 }
 
+TEST(Integrate, GatherKickDriftIsTheGatherThenTheNextKickDriftBitForBit) {
+  std::mt19937_64 rng(14);
+  const double dt = 3.3e-6, gx = 0.0, gy = -981.0, y_below = 0.5;
+  std::vector<double> fx = random_values(rng, -2.0, 2.0), fy = random_values(rng, -2.0, 2.0);
+  std::vector<double> cfx = random_values(rng, -1.0, 1.0), cfy = random_values(rng, -1.0, 1.0);
+  const std::vector<double> inv_m = random_values(rng, 100.0, 5000.0);
+  std::vector<double> vx = random_values(rng, -30.0, 30.0), vy = random_values(rng, -30.0, 30.0);
+  std::vector<double> x = random_values(rng, -5.0, 5.0), y = random_values(rng, 0.0, 10.0);
+  std::vector<double> xr = x, yr = y;
+  for (size_t i = 0; i < kN; ++i) yr[i] += 1e-4 * static_cast<double>(i % 13);
+  yr[kB + 9] = y[kB + 9] + 0.02;                               // the largest move
+  xr[kB + 2] = std::numeric_limits<double>::quiet_NaN();       // not counted
+  // the two loops one after the other
+  std::vector<double> rfx = fx, rfy = fy, rcfx = cfx, rcfy = cfy, rvx = vx, rvy = vy, rx = x, ry = y;
+  gather_kick_range(kB, kE, 0.5 * dt, gx, gy, rfx.data(), rfy.data(), rcfx.data(), rcfy.data(),
+                    inv_m.data(), rvx.data(), rvy.data());
+  int64_t r_below = -1;
+  const double r_max = kick_drift_range(kB, kE, dt, rx.data(), ry.data(), rvx.data(), rvy.data(),
+                                        rfx.data(), rfy.data(), xr.data(), yr.data(), y_below,
+                                        &r_below);
+  int64_t below = -1;
+  const double mx = gather_kick_drift_range(kB, kE, dt, gx, gy, fx.data(), fy.data(), cfx.data(),
+                                            cfy.data(), inv_m.data(), vx.data(), vy.data(),
+                                            x.data(), y.data(), xr.data(), yr.data(), y_below,
+                                            &below);
+  expect_same_bits(fx, rfx, "ax");
+  expect_same_bits(fy, rfy, "ay");
+  expect_same_bits(cfx, rcfx, "column x");
+  expect_same_bits(cfy, rcfy, "column y");
+  expect_same_bits(vx, rvx, "vx");
+  expect_same_bits(vy, rvy, "vy");
+  expect_same_bits(x, rx, "x");
+  expect_same_bits(y, ry, "y");
+  EXPECT_EQ(mx, r_max);
+  EXPECT_GT(mx, 3.9e-4);   // the planted move of 0.02 cm
+  EXPECT_EQ(below, r_below);
+  EXPECT_GT(below, 0);
+  EXPECT_NE(cfx[kE], 0.0);   // outside the range: as it was
+}
+
 }  // namespace
 }  // namespace hopper
