@@ -8,6 +8,34 @@
 
 namespace hopper {
 
+namespace {
+
+// The drift's test of grain i, now at (x, y): its squared move from (xr,
+// yr) into mx, the largest as the largest bit pattern (squares are +0 or
+// positive, whose IEEE patterns order as integers do, and an integer
+// maximum vectorises where a floating point one, with NaN's rules, does
+// not; NaN's pattern is above every number, so NaN is masked out first),
+// and whether it is below y_below into count. Inlined into each loop, for
+// the loop's clone.
+[[gnu::always_inline]] inline void moved(double x, double y, double xr, double yr, double y_below,
+                                         int64_t& mx, int64_t& count) {
+  const double dx = x - xr, dy = y - yr;
+  const double d2 = dx * dx + dy * dy;
+  int64_t bits;
+  std::memcpy(&bits, &d2, sizeof bits);
+  bits = d2 == d2 ? bits : 0;
+  mx = bits > mx ? bits : mx;
+  count += y < y_below ? 1 : 0;
+}
+
+double as_double(int64_t bits) {
+  double out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
+}  // namespace
+
 HOPPER_CLONES
 double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, double* __restrict y,
                         double* __restrict vx, double* __restrict vy,
@@ -15,28 +43,16 @@ double kick_drift_range(size_t b, size_t e, double dt, double* __restrict x, dou
                         const double* __restrict xr, const double* __restrict yr,
                         double y_below, int64_t* below) {
   const double half = 0.5 * dt;
-  // the largest d² as the largest bit pattern: squares are +0 or positive,
-  // whose IEEE patterns order as integers do, and an integer maximum
-  // vectorises where a floating point one (NaN rules) does not; NaN's
-  // pattern is above every number, so NaN is masked out first
   int64_t mx = 0, count = 0;
   for (size_t i = b; i < e; ++i) {
     vx[i] += half * ax[i];
     vy[i] += half * ay[i];
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
-    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
-    const double d2 = dx * dx + dy * dy;
-    int64_t bits;
-    std::memcpy(&bits, &d2, sizeof bits);
-    bits = d2 == d2 ? bits : 0;
-    mx = bits > mx ? bits : mx;
-    count += y[i] < y_below ? 1 : 0;
+    moved(x[i], y[i], xr[i], yr[i], y_below, mx, count);
   }
   *below = count;
-  double out;
-  std::memcpy(&out, &mx, sizeof out);
-  return out;
+  return as_double(mx);
 }
 
 HOPPER_CLONES
@@ -63,7 +79,7 @@ double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double 
                                const double* __restrict xr, const double* __restrict yr,
                                double y_below, int64_t* below) {
   const double half = 0.5 * dt;
-  int64_t mx = 0, count = 0;   // as in kick_drift_range
+  int64_t mx = 0, count = 0;
   for (size_t i = b; i < e; ++i) {
     const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
     cfx[i] = cfy[i] = 0.0;
@@ -77,18 +93,10 @@ double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double 
     vy[i] = uy;
     x[i] += dt * ux;
     y[i] += dt * uy;
-    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
-    const double d2 = dx * dx + dy * dy;
-    int64_t bits;
-    std::memcpy(&bits, &d2, sizeof bits);
-    bits = d2 == d2 ? bits : 0;
-    mx = bits > mx ? bits : mx;
-    count += y[i] < y_below ? 1 : 0;
+    moved(x[i], y[i], xr[i], yr[i], y_below, mx, count);
   }
   *below = count;
-  double out;
-  std::memcpy(&out, &mx, sizeof out);
-  return out;
+  return as_double(mx);
 }
 
 HOPPER_CLONES
