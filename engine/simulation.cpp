@@ -831,8 +831,8 @@ void Simulation::batch_steps(int t, int T) {
     m = 0;
     below = 0;
   };
-  // the second half kick of [i, i_end), and but at the last step at once
-  // the next step's half kick and drift
+  // the second half kick of [i, i_end), and, at every step but the
+  // batch's last, at once the next step's half kick and drift
   const auto gather = [&](size_t i, size_t i_end, size_t rows_from, bool last) {
     if (last) {
       gather_and_kick(i, i_end, half, rows_from);
