@@ -36,7 +36,8 @@ BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(100)
 namespace {
 
 // The size curve (`hopper bench --curve`): a freshly filled fig1 hopper of
-// N grains, one thread, steps only, 100 steps untimed after the fill;
+// N grains, one thread, steps only, 100 steps untimed after the fill, then
+// 1,000 timed (the time is that of 100 steps, in batches as the command's);
 // particle-steps per second against N, and the process's resident memory
 // grown over the run, bytes a grain.
 void BM_SizeCurve(benchmark::State& state) {
@@ -46,14 +47,14 @@ void BM_SizeCurve(benchmark::State& state) {
   auto& sim = *s;
   hopper::time_steps(sim, 100);
   double grains = 0;
-  for (auto _ : state) grains += hopper::run_counting(sim, 1);
+  for (auto _ : state) grains += hopper::run_counting(sim, kStepsAnIteration);
   state.counters["particle_steps_per_s"] = benchmark::Counter(grains, benchmark::Counter::kIsRate);
   state.counters["bytes_per_grain"] = (hopper::resident_bytes() - before) / n;
 }
 
 }  // namespace
 
-BENCHMARK(BM_SizeCurve)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(1000)
+BENCHMARK(BM_SizeCurve)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(10)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 namespace {
