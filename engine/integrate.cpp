@@ -10,21 +10,24 @@ namespace hopper {
 
 namespace {
 
+// The largest of values that are +0 or positive, kept in mx as the largest
+// bit pattern (the IEEE patterns of such numbers order as integers do, and
+// an integer maximum vectorises where a floating point one, with NaN's
+// rules, does not; NaN's pattern is above every number, so NaN is masked
+// out first). Inlined into each loop, for the loop's clone.
+[[gnu::always_inline]] inline void largest(double v, int64_t& mx) {
+  int64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  bits = v == v ? bits : 0;
+  mx = bits > mx ? bits : mx;
+}
+
 // The drift's test of grain i, now at (x, y): its squared move from (xr,
-// yr) into mx, the largest as the largest bit pattern (squares are +0 or
-// positive, whose IEEE patterns order as integers do, and an integer
-// maximum vectorises where a floating point one, with NaN's rules, does
-// not; NaN's pattern is above every number, so NaN is masked out first),
-// and whether it is below y_below into count. Inlined into each loop, for
-// the loop's clone.
+// yr) into the largest, mx, and whether it is below y_below into count.
 [[gnu::always_inline]] inline void moved(double x, double y, double xr, double yr, double y_below,
                                          int64_t& mx, int64_t& count) {
   const double dx = x - xr, dy = y - yr;
-  const double d2 = dx * dx + dy * dy;
-  int64_t bits;
-  std::memcpy(&bits, &d2, sizeof bits);
-  bits = d2 == d2 ? bits : 0;
-  mx = bits > mx ? bits : mx;
+  largest(dx * dx + dy * dy, mx);
   count += y < y_below ? 1 : 0;
 }
 
@@ -72,7 +75,7 @@ void gather_kick_range(size_t b, size_t e, double half, double gx, double gy,
 
 HOPPER_CLONES
 double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double gy,
-                               double* __restrict fx, double* __restrict fy,
+                               const double* __restrict fx, const double* __restrict fy,
                                double* __restrict cfx, double* __restrict cfy,
                                const double* __restrict inv_m, double* __restrict vx,
                                double* __restrict vy, double* __restrict x, double* __restrict y,
@@ -83,8 +86,6 @@ double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double 
   for (size_t i = b; i < e; ++i) {
     const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
     cfx[i] = cfy[i] = 0.0;
-    fx[i] = ai;
-    fy[i] = bi;
     // the step's second half kick, then the next one's first
     double ux = vx[i] + half * ai, uy = vy[i] + half * bi;
     ux += half * ai;
@@ -96,6 +97,46 @@ double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double 
     moved(x[i], y[i], xr[i], yr[i], y_below, mx, count);
   }
   *below = count;
+  return as_double(mx);
+}
+
+HOPPER_CLONES
+double gather_kick_drift_speed_range(size_t b, size_t e, double dt, double gx, double gy,
+                                     const double* __restrict fx, const double* __restrict fy,
+                                     double* __restrict cfx, double* __restrict cfy,
+                                     const double* __restrict inv_m, double* __restrict vx,
+                                     double* __restrict vy, double* __restrict x,
+                                     double* __restrict y, double y_below, int64_t* below,
+                                     double* max_abs) {
+  const double half = 0.5 * dt;
+  int64_t mu = 0, ma = 0, count = 0;
+  for (size_t i = b; i < e; ++i) {
+    const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
+    cfx[i] = cfy[i] = 0.0;
+    double ux = vx[i] + half * ai, uy = vy[i] + half * bi;
+    ux += half * ai;
+    uy += half * bi;
+    vx[i] = ux;
+    vy[i] = uy;
+    x[i] += dt * ux;
+    y[i] += dt * uy;
+    largest(ux * ux + uy * uy, mu);
+    largest(std::fabs(x[i]) > std::fabs(y[i]) ? std::fabs(x[i]) : std::fabs(y[i]), ma);
+    count += y[i] < y_below ? 1 : 0;
+  }
+  *below = count;
+  *max_abs = as_double(ma);
+  return as_double(mu);
+}
+
+HOPPER_CLONES
+double max_moved_range(size_t b, size_t e, const double* __restrict x, const double* __restrict y,
+                       const double* __restrict xr, const double* __restrict yr) {
+  int64_t mx = 0;
+  for (size_t i = b; i < e; ++i) {
+    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
+    largest(dx * dx + dy * dy, mx);
+  }
   return as_double(mx);
 }
 

@@ -626,7 +626,7 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
 }
 
 double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_from,
-                                   int64_t* drift_below) {
+                                   int64_t* drift_below, double* drift_max_abs) {
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
@@ -674,10 +674,16 @@ double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_
     }
     return 0.0;
   }
-  // and the next step's half kick and drift (kick_drift)
-  const double mx = gather_kick_drift_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx,
-                                            vy, g_.x.data(), g_.y.data(), g_.x_ref.data(),
-                                            g_.y_ref.data(), y_remove_, drift_below);
+  // and the next step's half kick and drift (kick_drift), or the same
+  // with its speeds for a MoveBound
+  const double mx =
+      drift_max_abs != nullptr
+          ? gather_kick_drift_speed_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx,
+                                          vy, g_.x.data(), g_.y.data(), y_remove_, drift_below,
+                                          drift_max_abs)
+          : gather_kick_drift_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy,
+                                    g_.x.data(), g_.y.data(), g_.x_ref.data(), g_.y_ref.data(),
+                                    y_remove_, drift_below);
   if (rot) {
     spin_kick_range(b, e, half, row_tq_.data(), ctq, g_.d.data(), g_.inv_I.data(),
                     g_.alpha.data(), g_.omega.data());
@@ -822,13 +828,40 @@ void Simulation::batch_steps(int t, int T) {
         lead = i;
         break;
       }
-  double m = 0;
-  int64_t below = 0;
+  // The thread's grains' largest move since the build, for the step's
+  // decision whether the list outlives it: computed from their positions
+  // then (x_ref, y_ref), or, while a bound of it from the drifts' speeds
+  // (MoveBound) shows it short of that, the bound: a decision the same
+  // either way, for a pass that does not read x_ref, y_ref. Where the
+  // bound falls short, the moves are computed after all, and from then on
+  // with the drift, until they are less than half what would expire the
+  // list. (The threads' results of a step may mix the two: every bound is
+  // at least the computed move it stands for.)
+  MoveBound bound;
+  bool by_speed = false;   // the step's drift keeps the bound
+  double m = 0, max_abs = 0;
+  int64_t below = 0, bounded = 0, bounded_short = 0;
   const auto publish = [&](int64_t s) {
+    if (by_speed) {
+      ++bounded;
+      bound.add_drift(p_.run.dt_s, m, max_abs);
+      if (list_expired(bound.cm * bound.cm)) {
+        ++bounded_short;
+        m = max_moved_range(b, e, g_.x.data(), g_.y.data(), g_.x_ref.data(), g_.y_ref.data());
+        bound.set_computed(m);
+        by_speed = false;
+      } else {
+        m = bound.cm * bound.cm;
+      }
+    } else {
+      bound.set_computed(m);
+    }
+    if (!by_speed) by_speed = !list_expired(4.0 * bound.cm * bound.cm);
     DriftSlot& mine = batch_drift_[static_cast<size_t>(2 * t) + static_cast<size_t>(s & 1)];
     mine.max_d2 = m;
     mine.below = below;
     m = 0;
+    max_abs = 0;
     below = 0;
   };
   // the second half kick of [i, i_end), and, at every step but the
@@ -839,7 +872,9 @@ void Simulation::batch_steps(int t, int T) {
       return;
     }
     int64_t k = 0;
-    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k));
+    double a = 0;
+    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr));
+    max_abs = std::max(max_abs, a);
     below += k;
   };
   m = kick_drift(b, e, &below);
@@ -877,6 +912,7 @@ void Simulation::batch_steps(int t, int T) {
     }
     publish(s + 1);
   }
+  batch_bounds_[static_cast<size_t>(t)] = {bounded, bounded_short};
   if (t == 0) {
     batch_done_ = s;
     batch_below_ = all_below;
@@ -928,6 +964,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   team_now_ = team;
   if (batch_drift_.size() != 2 * static_cast<size_t>(T))
     batch_drift_.assign(2 * static_cast<size_t>(T), DriftSlot{});
+  if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
   if (batch_max_ != room) batch_max_ = room;
   if (team) {
     team_jobs();
@@ -939,6 +976,10 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     batch_steps(0, 1);
   }
   int64_t done = batch_done_;
+  for (int u = 0; u < (team ? T : 1); ++u) {
+    drifts_bounded_ += batch_bounds_[static_cast<size_t>(u)].bounded;
+    drifts_bounded_short_ += batch_bounds_[static_cast<size_t>(u)].short_;
+  }
   steps_ += done;
   team_clock_ = (team_clock_ + done) % kTeamPeriod;
   below_outlet_ = batch_below_;

@@ -106,6 +106,12 @@ class Simulation {
   int64_t passed() const { return passed_; }          // grains through the outlet (both modes)
   int64_t reinserted() const { return reinserted_; }
   int64_t list_builds() const { return nl_.builds; }
+  // run_batch's drifts, a thread's grains in a step each: those whose
+  // decision to keep the list took a bound on the grains' moves rather than
+  // the moves themselves (MoveBound, engine/integrate.h), and of those, the
+  // ones whose bound fell short, so that the moves were computed after all
+  int64_t drifts_bounded() const { return drifts_bounded_; }
+  int64_t drifts_bounded_short() const { return drifts_bounded_short_; }
   // With more than one thread, the step uses the team only while it pays:
   // every kTeamPeriod steps, kTeamProbe steps alone and kTeamProbe on the
   // team are timed, in turns of kTeamTurn steps (alone first), so that a
@@ -185,9 +191,13 @@ class Simulation {
   // column sums; 0: none)
   // With drift_below, it goes on at once into the next step's half kick and
   // drift (as kick_drift: the largest squared move returned, the grains
-  // below y_remove_ in *drift_below); else it returns 0.
+  // below y_remove_ in *drift_below; the accelerations not written, the
+  // next force phase's to set), and with drift_max_abs too, the largest
+  // squared drift speed returned instead and the largest coordinate after
+  // the drift in *drift_max_abs (gather_kick_drift_speed_range); else it
+  // returns 0.
   double gather_and_kick(size_t begin, size_t end, double half_dt, size_t rows_from,
-                         int64_t* drift_below = nullptr);
+                         int64_t* drift_below = nullptr, double* drift_max_abs = nullptr);
   void handle_outflow();
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);
@@ -240,6 +250,13 @@ class Simulation {
   // one at 2t + 1 (a thread reads the others' of a step while the first to
   // finish it already drifts the next)
   std::vector<DriftSlot> batch_drift_;
+  // thread t's count of its drifts in the batch that took the bound, and
+  // of those whose bound fell short (a cache line each)
+  struct alignas(64) BoundCount {
+    int64_t bounded = 0, short_ = 0;
+  };
+  std::vector<BoundCount> batch_bounds_;
+  int64_t drifts_bounded_ = 0, drifts_bounded_short_ = 0;
   size_t team_range_begin(int t, size_t n) const {
     return std::min(n, team_cuts_[static_cast<size_t>(t)] << NeighborList::kBlockShift);
   }

@@ -285,6 +285,11 @@ TEST(Batch, RunBatchIsItsStepsOneByOne) {
       EXPECT_GT(b.list_builds() - builds, 3);
       EXPECT_GT(b.removed(), 0);
       EXPECT_GT(multi, 10);   // many steps in one batch
+      // most drifts kept the list on a bound of the moves; near each build
+      // the bound fell short and the moves were computed
+      EXPECT_EQ(a.drifts_bounded(), 0);
+      EXPECT_GT(b.drifts_bounded(), 1000);
+      EXPECT_GT(b.drifts_bounded_short(), 3);
     }
 }
 
@@ -299,6 +304,30 @@ TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
       batches_against_steps(a, b, Simulation::kTeamPeriod + 600, {700, 3, 1000});
   EXPECT_GT(multi, 5);
   EXPECT_GT(b.list_builds(), 5);
+}
+
+TEST(Batch, ABoundThatFallsShortHasTheMovesComputed) {
+  // a grain rattling between two wall grains (elastic, frictionless): the
+  // bound of its moves, a sum of its speeds step by step, grows while its
+  // move does not, and falls short again and again; the moves computed
+  // then keep the list as step() keeps it, and the bound begins anew
+  Params p;
+  p.contact.gamma_hz = 0.0;
+  p.contact.mu = 0.0;
+  const double d = p.d0_cm(), gap = 0.02 * d;
+  Scene scene;
+  scene.grains.push_back({0.0, 0.0, 20.0, 0.0, d});
+  scene.grains.push_back({0.0, 3.0 * d, 0.0, 0.0, d});   // at rest
+  scene.walls.push_back({-(d + gap), 0.0, d});
+  scene.walls.push_back({d + gap, 0.0, d});
+  Simulation a(p, scene), b(p, scene);
+  const double e0 = b.kinetic_energy_erg();
+  batches_against_steps(a, b, 20000, {1000});
+  EXPECT_EQ(b.list_builds(), a.list_builds());
+  EXPECT_EQ(b.list_builds(), 1);   // the first; the grain never moves a skin
+  EXPECT_GT(b.kinetic_energy_erg() + b.elastic_energy_erg(), 0.9 * e0);   // still rattling
+  EXPECT_GT(b.drifts_bounded_short(), 5);
+  EXPECT_GT(b.drifts_bounded(), 10 * b.drifts_bounded_short());
 }
 
 TEST(Batch, ObserversSeeEveryStep) {

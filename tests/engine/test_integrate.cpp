@@ -4,6 +4,7 @@
 // and leaves the elements outside its range alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -136,6 +137,8 @@ TEST(Integrate, GatherKickDriftIsTheGatherThenTheNextKickDriftBitForBit) {
   for (size_t i = 0; i < kN; ++i) yr[i] += 1e-4 * static_cast<double>(i % 13);
   yr[kB + 9] = y[kB + 9] + 0.02;                               // the largest move
   xr[kB + 2] = std::numeric_limits<double>::quiet_NaN();       // not counted
+  const std::vector<double> fx0 = fx, fy0 = fy, cfx0 = cfx, cfy0 = cfy, vx0 = vx, vy0 = vy, x0 = x,
+                            y0 = y;
   // the two loops one after the other
   std::vector<double> rfx = fx, rfy = fy, rcfx = cfx, rcfy = cfy, rvx = vx, rvy = vy, rx = x, ry = y;
   gather_kick_range(kB, kE, 0.5 * dt, gx, gy, rfx.data(), rfy.data(), rcfx.data(), rcfy.data(),
@@ -149,8 +152,9 @@ TEST(Integrate, GatherKickDriftIsTheGatherThenTheNextKickDriftBitForBit) {
                                             cfy.data(), inv_m.data(), vx.data(), vy.data(),
                                             x.data(), y.data(), xr.data(), yr.data(), y_below,
                                             &below);
-  expect_same_bits(fx, rfx, "ax");
-  expect_same_bits(fy, rfy, "ay");
+  // the force sums left as they were (the next force phase sets them)
+  expect_same_bits(fx, fx0, "fx");
+  expect_same_bits(fy, fy0, "fy");
   expect_same_bits(cfx, rcfx, "column x");
   expect_same_bits(cfy, rcfy, "column y");
   expect_same_bits(vx, rvx, "vx");
@@ -162,6 +166,76 @@ TEST(Integrate, GatherKickDriftIsTheGatherThenTheNextKickDriftBitForBit) {
   EXPECT_EQ(below, r_below);
   EXPECT_GT(below, 0);
   EXPECT_NE(cfx[kE], 0.0);   // outside the range: as it was
+
+  // the same pass for a bound: the same grains, and the largest speed and
+  // coordinate in place of the largest move
+  std::vector<double> sfx = fx0, sfy = fy0, scfx = cfx0, scfy = cfy0, svx = vx0, svy = vy0,
+                      sx = x0, sy = y0;
+  sx[kB + 11] = -7.5;    // the largest coordinate (after a drift of about 1e-4 cm)
+  svy[kB + 20] = 95.0;   // the fastest grain
+  int64_t s_below = -1;
+  double max_abs = -1;
+  const double mu2 = gather_kick_drift_speed_range(
+      kB, kE, dt, gx, gy, sfx.data(), sfy.data(), scfx.data(), scfy.data(), inv_m.data(),
+      svx.data(), svy.data(), sx.data(), sy.data(), y_below, &s_below, &max_abs);
+  double r_u2 = 0, r_abs = 0;
+  for (size_t i = kB; i < kE; ++i) {
+    r_u2 = std::max(r_u2, svx[i] * svx[i] + svy[i] * svy[i]);
+    r_abs = std::max({r_abs, std::fabs(sx[i]), std::fabs(sy[i])});
+  }
+  EXPECT_EQ(mu2, r_u2);
+  EXPECT_GT(mu2, 94.0 * 94.0);
+  EXPECT_EQ(max_abs, r_abs);
+  EXPECT_GT(max_abs, 7.49);
+  EXPECT_EQ(s_below, r_below);
+  expect_same_bits(scfx, rcfx, "column x (speeds)");
+  expect_same_bits(sfx, fx0, "fx (speeds)");
+  for (size_t i : {kB, kB + 1, kE - 1}) {   // the same drift as the pass above
+    EXPECT_EQ(sx[i], rx[i]);
+    EXPECT_EQ(svy[i], rvy[i]);
+  }
+  // and the moves computed apart, as the drift computes them
+  EXPECT_EQ(max_moved_range(kB, kE, x.data(), y.data(), xr.data(), yr.data()), r_max);
+  EXPECT_EQ(max_moved_range(kB, kB + 9, x.data(), y.data(), xr.data(), yr.data()) < r_max, true);
+}
+
+// The bound, step by step over drifts of grains moving fast and turning,
+// far from the origin and near it, stays at or above the largest move as
+// kick_drift_range computes it, and close to it while the grains go
+// straight.
+TEST(Integrate, MoveBoundStaysAboveTheComputedMoves) {
+  std::mt19937_64 rng(15);
+  for (const double origin : {0.0, 3.0, 250.0}) {
+    const double dt = 3.3e-6, y_below = -1e9;
+    std::vector<double> x = random_values(rng, -5.0, 5.0), y = random_values(rng, 0.0, 10.0);
+    for (double& v : x) v += origin;
+    std::vector<double> vx = random_values(rng, -100.0, 100.0), vy = random_values(rng, -100.0, 100.0);
+    const std::vector<double> xr = x, yr = y;
+    std::vector<double> fx(kN), fy(kN), cfx(kN, 0.0), cfy(kN, 0.0);
+    const std::vector<double> inv_m(kN, 1.0);
+    MoveBound bound;
+    bound.set_computed(max_moved_range(0, kN, x.data(), y.data(), xr.data(), yr.data()));
+    EXPECT_EQ(bound.cm, 0.0);
+    for (int s = 0; s < 400; ++s) {
+      // forces that turn the grains now and then
+      std::uniform_real_distribution<double> f(-3e6, 3e6);
+      for (size_t i = 0; i < kN; ++i) fx[i] = fy[i] = s % 50 == 7 ? f(rng) : 0.0;
+      int64_t below = 0;
+      double max_abs = 0;
+      const double mu2 =
+          gather_kick_drift_speed_range(0, kN, dt, 0.0, -981.0, fx.data(), fy.data(), cfx.data(),
+                                        cfy.data(), inv_m.data(), vx.data(), vy.data(), x.data(),
+                                        y.data(), y_below, &below, &max_abs);
+      bound.add_drift(dt, mu2, max_abs);
+      const double m = max_moved_range(0, kN, x.data(), y.data(), xr.data(), yr.data());
+      ASSERT_GE(bound.cm * bound.cm, m) << "step " << s << ", origin " << origin;
+      if (s == 5) EXPECT_LT(bound.cm, 1.001 * std::sqrt(m));   // going straight so far
+    }
+    MoveBound again;
+    again.set_computed(1e-4);
+    EXPECT_GE(again.cm, 1e-2);
+    EXPECT_LT(again.cm, 1.0000001e-2);
+  }
 }
 
 }  // namespace
