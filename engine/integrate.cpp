@@ -31,6 +31,27 @@ namespace {
   count += y < y_below ? 1 : 0;
 }
 
+// Grain i's second half kick, from its force sums (fx + cfx, cleared),
+// then at once the next step's first half kick and its drift, as
+// gather_kick_range and kick_drift_range do them; (ux, uy) the velocity it
+// drifted with.
+[[gnu::always_inline]] inline void kick_kick_drift(
+    size_t i, double dt, double half, double gx, double gy, const double* __restrict fx,
+    const double* __restrict fy, double* __restrict cfx, double* __restrict cfy,
+    const double* __restrict inv_m, double* __restrict vx, double* __restrict vy,
+    double* __restrict x, double* __restrict y, double& ux, double& uy) {
+  const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
+  cfx[i] = cfy[i] = 0.0;
+  ux = vx[i] + half * ai;
+  uy = vy[i] + half * bi;
+  ux += half * ai;
+  uy += half * bi;
+  vx[i] = ux;
+  vy[i] = uy;
+  x[i] += dt * ux;
+  y[i] += dt * uy;
+}
+
 double as_double(int64_t bits) {
   double out;
   std::memcpy(&out, &bits, sizeof out);
@@ -84,16 +105,8 @@ double gather_kick_drift_range(size_t b, size_t e, double dt, double gx, double 
   const double half = 0.5 * dt;
   int64_t mx = 0, count = 0;
   for (size_t i = b; i < e; ++i) {
-    const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
-    cfx[i] = cfy[i] = 0.0;
-    // the step's second half kick, then the next one's first
-    double ux = vx[i] + half * ai, uy = vy[i] + half * bi;
-    ux += half * ai;
-    uy += half * bi;
-    vx[i] = ux;
-    vy[i] = uy;
-    x[i] += dt * ux;
-    y[i] += dt * uy;
+    double ux, uy;
+    kick_kick_drift(i, dt, half, gx, gy, fx, fy, cfx, cfy, inv_m, vx, vy, x, y, ux, uy);
     moved(x[i], y[i], xr[i], yr[i], y_below, mx, count);
   }
   *below = count;
@@ -111,15 +124,8 @@ double gather_kick_drift_speed_range(size_t b, size_t e, double dt, double gx, d
   const double half = 0.5 * dt;
   int64_t mu = 0, ma = 0, count = 0;
   for (size_t i = b; i < e; ++i) {
-    const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
-    cfx[i] = cfy[i] = 0.0;
-    double ux = vx[i] + half * ai, uy = vy[i] + half * bi;
-    ux += half * ai;
-    uy += half * bi;
-    vx[i] = ux;
-    vy[i] = uy;
-    x[i] += dt * ux;
-    y[i] += dt * uy;
+    double ux, uy;
+    kick_kick_drift(i, dt, half, gx, gy, fx, fy, cfx, cfy, inv_m, vx, vy, x, y, ux, uy);
     largest(ux * ux + uy * uy, mu);
     largest(std::fabs(x[i]) > std::fabs(y[i]) ? std::fabs(x[i]) : std::fabs(y[i]), ma);
     count += y[i] < y_below ? 1 : 0;
