@@ -256,7 +256,6 @@ class Simulation {
     int64_t bounded = 0, short_ = 0;
   };
   std::vector<BoundCount> batch_bounds_;
-  int64_t drifts_bounded_ = 0, drifts_bounded_short_ = 0;
   size_t team_range_begin(int t, size_t n) const {
     return std::min(n, team_cuts_[static_cast<size_t>(t)] << NeighborList::kBlockShift);
   }
@@ -279,6 +278,7 @@ class Simulation {
   // after its last drift
   int64_t batch_done_ = 0, batch_below_ = 0;
   bool batch_expired_ = false;
+  int64_t drifts_bounded_ = 0, drifts_bounded_short_ = 0;   // the threads' BoundCounts summed
   bool adaptive_team_ = true;       // set_adaptive_team()
   bool team_now_ = false;           // this step runs on the team
   bool team_pays_ = true;           // the last probe's verdict
