@@ -22,12 +22,17 @@ namespace {
   mx = bits > mx ? bits : mx;
 }
 
+// A grain's squared move from (xr, yr) to (x, y), cm².
+[[gnu::always_inline]] inline double squared_move(double x, double y, double xr, double yr) {
+  const double dx = x - xr, dy = y - yr;
+  return dx * dx + dy * dy;
+}
+
 // The drift's test of grain i, now at (x, y): its squared move from (xr,
 // yr) into the largest, mx, and whether it is below y_below into count.
 [[gnu::always_inline]] inline void moved(double x, double y, double xr, double yr, double y_below,
                                          int64_t& mx, int64_t& count) {
-  const double dx = x - xr, dy = y - yr;
-  largest(dx * dx + dy * dy, mx);
+  largest(squared_move(x, y, xr, yr), mx);
   count += y < y_below ? 1 : 0;
 }
 
@@ -139,10 +144,7 @@ HOPPER_CLONES
 double max_moved_range(size_t b, size_t e, const double* __restrict x, const double* __restrict y,
                        const double* __restrict xr, const double* __restrict yr) {
   int64_t mx = 0;
-  for (size_t i = b; i < e; ++i) {
-    const double dx = x[i] - xr[i], dy = y[i] - yr[i];
-    largest(dx * dx + dy * dy, mx);
-  }
+  for (size_t i = b; i < e; ++i) largest(squared_move(x[i], y[i], xr[i], yr[i]), mx);
   return as_double(mx);
 }
 

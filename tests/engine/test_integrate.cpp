@@ -196,7 +196,7 @@ TEST(Integrate, GatherKickDriftIsTheGatherThenTheNextKickDriftBitForBit) {
   }
   // and the moves computed apart, as the drift computes them
   EXPECT_EQ(max_moved_range(kB, kE, x.data(), y.data(), xr.data(), yr.data()), r_max);
-  EXPECT_EQ(max_moved_range(kB, kB + 9, x.data(), y.data(), xr.data(), yr.data()) < r_max, true);
+  EXPECT_LT(max_moved_range(kB, kB + 9, x.data(), y.data(), xr.data(), yr.data()), r_max);
 }
 
 // The bound, step by step over drifts of grains moving fast and turning,
