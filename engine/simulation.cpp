@@ -900,7 +900,9 @@ void Simulation::batch_steps(int t, int T) {
     compute_forces(b, e);
     if (T > 1) {
       const uint32_t forces_done = pool_->arrive(t);
-      gather(lead, e, b, last);
+      // (no grain from lead on takes column entries from another thread's
+      // rows: it sums no entries of the transposed index)
+      gather(lead, e, 0, last);
       for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
       gather(b, lead, b, last);
     } else {
