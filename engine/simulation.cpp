@@ -192,8 +192,7 @@ void Simulation::init_common() {
   col_fx_.resize(n);
   col_fy_.resize(n);
   col_tq_.resize(n);
-  compute_forces(0, n);
-  gather_and_kick(0, n, 0.0, 0);
+  forces_and_kick(0.0);
 }
 
 // ---------------------------------------------------------------------------
@@ -421,15 +420,33 @@ void Simulation::rebuild() {
 // forces
 
 void Simulation::compute_forces(size_t begin, size_t end) {
+  const auto none = [](size_t, size_t) {};
   if (p_.contact.rotation) {
-    compute_forces_impl<true>(begin, end);
+    compute_forces_impl<true, false>(begin, end, nullptr, nullptr, none);
   } else {
-    compute_forces_impl<false>(begin, end);
+    compute_forces_impl<false, false>(begin, end, nullptr, nullptr, none);
   }
 }
 
-template <bool kRotation>
-void Simulation::compute_forces_impl(size_t begin, size_t end) {
+template <class After>
+void Simulation::compute_forces_then(size_t begin, size_t end, double* sums_x, double* sums_y,
+                                     After&& after) {
+  if (sums_x != nullptr) {
+    if (p_.contact.rotation) {
+      compute_forces_impl<true, true>(begin, end, sums_x, sums_y, after);
+    } else {
+      compute_forces_impl<false, true>(begin, end, sums_x, sums_y, after);
+    }
+  } else if (p_.contact.rotation) {
+    compute_forces_impl<true, false>(begin, end, nullptr, nullptr, after);
+  } else {
+    compute_forces_impl<false, false>(begin, end, nullptr, nullptr, after);
+  }
+}
+
+template <bool kRotation, bool kSums, class After>
+void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
+                                     After&& after) {
   const ContactCoeffs c = coeffs_of(p_).with_inverses();
   NeighborList& L = nl_;
   // local restrict pointers: the pair outputs never alias the grain inputs
@@ -452,8 +469,13 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   const double* __restrict wd = w_.d.data();
   const double* __restrict wvx = wvx_.data();
   const double* __restrict wvy = wvy_.data();
-  double* __restrict ax = g_.ax.data();
-  double* __restrict ay = g_.ay.data();
+  // the force sums: grain i's at ax[i], ay[i], or with kSums at
+  // sums_x[i - group], sums_y[i - group] (group: the first grain of the
+  // grains after() takes next)
+  double* __restrict ax = kSums ? sums_x : g_.ax.data();
+  double* __restrict ay = kSums ? sums_y : g_.ay.data();
+  size_t group = begin;
+  const auto at = [&group](size_t i) { return kSums ? i - group : i; };
   double* __restrict alpha = g_.alpha.data();
   double* __restrict pds = L.ds.data();
   const uint32_t* __restrict tpos = L.tpos.data();
@@ -502,9 +524,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // until the gather phase adds the column and turns them into
   // accelerations; the pairs apart add nothing: each sum begins at +0.0,
   // which adding ±0.0 leaves as it is)
-  const auto wall_batch = [&](size_t at, size_t m) {
-    const uint32_t* e = sel + at;
-    double* s = sds + at;
+  const auto wall_batch = [&](size_t from, size_t m) {
+    const uint32_t* e = sel + from;
+    double* s = sds + from;
     for (size_t q = 0; q < m; ++q) {
       const uint32_t i = wowner[e[q]], w = wcol[e[q]];
       const double ri = 0.5 * d[i];
@@ -520,8 +542,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     for (size_t q = 0; q < m; ++q) {
       const uint32_t i = wowner[e[q]];
       wds[e[q]] = s[q];
-      ax[i] += fx[q];
-      ay[i] += fy[q];
+      ax[at(i)] += fx[q];
+      ay[at(i)] += fy[q];
       if (kRotation) alpha[i] += ft[q];
     }
   };
@@ -534,9 +556,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   // the transposed index for the partner's gather, which sums its column's
   // places in entry order: the same sum either way, for any split of the
   // blocks
-  const auto pair_batch = [&](size_t at, size_t m) {
-    const uint32_t* e = sel + at;
-    double* s = sds + at;
+  const auto pair_batch = [&](size_t from, size_t m) {
+    const uint32_t* e = sel + from;
+    double* s = sds + from;
     for (size_t q = 0; q < m; ++q) {
       const uint32_t i = owner[e[q]], j = col[e[q]];
       b.dx[q] = x[j] - x[i];
@@ -555,11 +577,11 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
       const bool same = NeighborList::same_block(i, j);
       const bool by_entry = !same && (j >= end || first_row[j] < begin);
       pds[k] = s[q];
-      ax[i] += fx[q];
-      ay[i] += fy[q];
+      ax[at(i)] += fx[q];
+      ay[at(i)] += fy[q];
       if (kRotation) rtq[i] += ft[q];
-      *(same ? ax + j : by_entry ? &sink_x : cfx + j) -= fx[q];
-      *(same ? ay + j : by_entry ? &sink_y : cfy + j) -= fy[q];
+      *(same ? ax + at(j) : by_entry ? &sink_x : cfx + j) -= fx[q];
+      *(same ? ay + at(j) : by_entry ? &sink_y : cfy + j) -= fy[q];
       if (kRotation) *(same ? rtq + j : by_entry ? &sink_t : ctq + j) += ft[q];
       double* const f = by_entry ? tf + 2 * static_cast<size_t>(tpos[k]) : sink_f;
       f[0] = fx[q];
@@ -569,7 +591,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
   };
   for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
     const size_t be = std::min(end, bb + NeighborList::kBlock);
-    for (size_t i = bb; i < be; ++i) ax[i] = ay[i] = 0.0;
+    for (size_t i = bb; i < be; ++i) ax[at(i)] = ay[at(i)] = 0.0;
     if (kRotation)
       for (size_t i = bb; i < be; ++i) alpha[i] = rtq[i] = 0.0;
     const size_t w_end = L.wrow[be];
@@ -611,7 +633,22 @@ void Simulation::compute_forces_impl(size_t begin, size_t end) {
     }
     if (waiting > 0) pair_batch(0, waiting);
     waiting = 0;
+    if (be == end || be - group == kFuseGrains) {
+      after(group, be);
+      group = be;
+    }
   }
+}
+
+void Simulation::forces_and_kick(double half) {
+  const size_t n = g_.size();
+  if (n <= kFuseGrains) {
+    compute_forces(0, n);
+    gather_and_kick(0, n, half, 0);
+    return;
+  }
+  compute_forces_then(0, n, nullptr, nullptr,
+                      [&](size_t b, size_t e) { gather_and_kick(b, e, half, 0); });
 }
 
 double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
@@ -626,7 +663,8 @@ double Simulation::kick_drift(size_t b, size_t e, int64_t* below) {
 }
 
 double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_from,
-                                   int64_t* drift_below, double* drift_max_abs) {
+                                   int64_t* drift_below, double* drift_max_abs,
+                                   const double* sums_x, const double* sums_y) {
   NeighborList& L = nl_;
   const bool rot = p_.contact.rotation;
   const uint32_t* __restrict trow = L.trow.data();
@@ -675,15 +713,21 @@ double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_
     return 0.0;
   }
   // and the next step's half kick and drift (kick_drift), or the same
-  // with its speeds for a MoveBound
+  // with its speeds for a MoveBound; with the force sums given, the
+  // range's arrays from its first grain on
+  const size_t o = sums_x != nullptr ? b : 0;
+  const size_t ob = b - o, oe = e - o;
+  const double* fsx = sums_x != nullptr ? sums_x : ax;
+  const double* fsy = sums_y != nullptr ? sums_y : ay;
   const double mx =
       drift_max_abs != nullptr
-          ? gather_kick_drift_speed_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx,
-                                          vy, g_.x.data(), g_.y.data(), y_remove_, drift_below,
-                                          drift_max_abs)
-          : gather_kick_drift_range(b, e, p_.run.dt_s, gx, gy, ax, ay, cfx, cfy, inv_m, vx, vy,
-                                    g_.x.data(), g_.y.data(), g_.x_ref.data(), g_.y_ref.data(),
-                                    y_remove_, drift_below);
+          ? gather_kick_drift_speed_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, cfx + o, cfy + o,
+                                          inv_m + o, vx + o, vy + o, g_.x.data() + o,
+                                          g_.y.data() + o, y_remove_, drift_below, drift_max_abs)
+          : gather_kick_drift_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, cfx + o, cfy + o,
+                                    inv_m + o, vx + o, vy + o, g_.x.data() + o, g_.y.data() + o,
+                                    g_.x_ref.data() + o, g_.y_ref.data() + o, y_remove_,
+                                    drift_below);
   if (rot) {
     spin_kick_range(b, e, half, row_tq_.data(), ctq, g_.d.data(), g_.inv_I.data(),
                     g_.alpha.data(), g_.omega.data());
@@ -866,14 +910,16 @@ void Simulation::batch_steps(int t, int T) {
   };
   // the second half kick of [i, i_end), and, at every step but the
   // batch's last, at once the next step's half kick and drift
-  const auto gather = [&](size_t i, size_t i_end, size_t rows_from, bool last) {
+  const auto gather = [&](size_t i, size_t i_end, size_t rows_from, bool last,
+                          const double* sums_x = nullptr, const double* sums_y = nullptr) {
     if (last) {
       gather_and_kick(i, i_end, half, rows_from);
       return;
     }
     int64_t k = 0;
     double a = 0;
-    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr));
+    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr,
+                                    sums_x, sums_y));
     max_abs = std::max(max_abs, a);
     below += k;
   };
@@ -897,16 +943,26 @@ void Simulation::batch_steps(int t, int T) {
     // the last step of the batch: grains below the outlet (the caller
     // removes them after it) or the batch's steps done
     const bool last = (outflow_enabled_ && all_below > 0) || s + 1 == max;
-    compute_forces(b, e);
-    if (T > 1) {
+    if (T == 1 && e - b <= kFuseGrains) {
+      compute_forces(b, e);
+      gather(b, e, 0, last);
+    } else if (T == 1) {
+      // one thread: the gather, kick and drift of each kFuseGrains grains
+      // right after their forces, while their arrays are still in the
+      // cache, their force sums in a scratch (but at the batch's last step,
+      // whose gather leaves the accelerations in ax, ay)
+      double* sx = last ? nullptr : block_sums_.data();
+      double* sy = last ? nullptr : block_sums_.data() + kFuseGrains;
+      compute_forces_then(b, e, sx, sy,
+                          [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
+    } else {
+      compute_forces(b, e);
       const uint32_t forces_done = pool_->arrive(t);
       // (no grain from lead on takes column entries from another thread's
       // rows: it sums no entries of the transposed index)
       gather(lead, e, 0, last);
       for (int u = 0; u < t; ++u) pool_->wait_for(u, forces_done);
       gather(b, lead, b, last);
-    } else {
-      gather(b, e, 0, last);
     }
     if (last) {
       ++s;
@@ -975,6 +1031,8 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     pool_->run(team_batch_);
   } else {
     if (T > 1) pool_->rest();
+    // (the scratch of a batch over more than kFuseGrains grains, once)
+    if (n > kFuseGrains && block_sums_.empty()) block_sums_.assign(2 * kFuseGrains, 0.0);
     batch_steps(0, 1);
   }
   int64_t done = batch_done_;
@@ -992,8 +1050,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     if (team) {
       pool_->run(team_forces_);
     } else {
-      compute_forces(0, n);
-      gather_and_kick(0, n, 0.5 * p_.run.dt_s, 0);
+      forces_and_kick(0.5 * p_.run.dt_s);
     }
     ++done;
     handle_outflow();
@@ -1045,8 +1102,7 @@ void Simulation::step() {
   int64_t below = 0;
   if (!team_now_) {
     if (list_expired(kick_drift(0, n, &below))) rebuild();
-    compute_forces(0, n);
-    gather_and_kick(0, n, half, 0);
+    forces_and_kick(half);
   } else {
     team_jobs();
     fit_team_cuts(n, T);

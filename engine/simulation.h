@@ -136,6 +136,15 @@ class Simulation {
   static constexpr int64_t kBalancePeriod = 1024, kBalanceTimed = 64;
   static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128, kTeamTurn = 16;
   static_assert(kTeamProbe % kTeamTurn == 0 && 2 * kTeamProbe < kTeamPeriod);
+  // Alone, a step takes the second half kick (and in a batch the next
+  // drift) of every kFuseGrains grains as soon as their forces are done,
+  // while their arrays are still in the cache (a grain's force sums are
+  // complete once the rows of its block and the blocks before it are done,
+  // and no later block's rows read its state): the same operations on the
+  // same numbers as a phase over all grains after the forces. In a batch
+  // their force sums go to a scratch of that size, never out to memory.
+  // Up to kFuseGrains grains, the phases one after the other.
+  static constexpr size_t kFuseGrains = 16 * NeighborList::kBlock;
 
   double kinetic_energy_erg() const;     // translational + rotational
   double elastic_energy_erg() const;     // ½Y ξ² + ½k_s δs² over the contacts
@@ -184,8 +193,19 @@ class Simulation {
   int64_t batch_room(bool& team) const;
   void batch_steps(int t, int threads);
   void compute_forces(size_t begin, size_t end);
-  template <bool kRotation>
-  void compute_forces_impl(size_t begin, size_t end);
+  // The same, calling after(b, e) as soon as the forces of the grains
+  // [b, e) are done, for every kFuseGrains grains from `begin` on (and the
+  // rest at the end): their sums are complete then (a grain's column takes
+  // entries only from the rows of its block and the blocks before), and no
+  // later block's rows read their state. With sums_x, sums_y (kFuseGrains
+  // each), those grains' force sums go there, b's at [0], rather than to
+  // ax, ay, for after() to read before the next grains' overwrite them.
+  template <class After>
+  void compute_forces_then(size_t begin, size_t end, double* sums_x, double* sums_y,
+                           After&& after);
+  template <bool kRotation, bool kSums, class After>
+  void compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
+                           After&& after);
   // (rows_from: the grains whose columns take entries from rows before it,
   // another thread's, sum their column's entries rather than take their
   // column sums; 0: none)
@@ -196,8 +216,14 @@ class Simulation {
   // squared drift speed returned instead and the largest coordinate after
   // the drift in *drift_max_abs (gather_kick_drift_speed_range); else it
   // returns 0.
+  // (sums_x, sums_y: with drift_below, the force sums of [begin, end), the
+  // first grain's at [0], rather than ax, ay)
   double gather_and_kick(size_t begin, size_t end, double half_dt, size_t rows_from,
-                         int64_t* drift_below = nullptr, double* drift_max_abs = nullptr);
+                         int64_t* drift_below = nullptr, double* drift_max_abs = nullptr,
+                         const double* sums_x = nullptr, const double* sums_y = nullptr);
+  // one thread: the forces of every grain and their second half kick
+  // (half = ½Δt, s), the accelerations left in ax, ay (kFuseGrains)
+  void forces_and_kick(double half);
   void handle_outflow();
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);
@@ -214,6 +240,8 @@ class Simulation {
   // by the force phase (or, on a team, the gather from the entries); zero
   // between steps
   BigVector<double> col_fx_, col_fy_, col_tq_;
+  // one thread's batch: the force sums of kFuseGrains grains, x then y (dyn)
+  std::vector<double> block_sums_;
   Grains g_;
   NeighborList nl_;
   std::unique_ptr<ThreadPool> pool_;

@@ -293,6 +293,67 @@ TEST(Batch, RunBatchIsItsStepsOneByOne) {
     }
 }
 
+TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
+  // more grains than kFuseGrains: alone, step() and the batches kick (and
+  // drift) each range of grains as soon as its forces are done, the
+  // batches with the force sums in a scratch; the team does each phase
+  // over its grains before the next. A packing squeezed on a floor, every
+  // grain pressed against its neighbours (pairs within and across blocks,
+  // tiles and ranges), under gravity, with a stir: the same bits all three
+  // ways.
+  for (bool rotation : {false, true}) {
+    SCOPED_TRACE(std::string("rotation ") + (rotation ? "on" : "off"));
+    const auto hash = [rotation](int threads, bool batches) {
+      Params p;
+      p.run.threads = threads;
+      p.run.skin_d0 = 0.1;
+      p.contact.rotation = rotation;
+      const double d = p.d0_cm();
+      Scene scene;
+      scene.gravity_y = -981.0;
+      // a box of wall grains: the floor at y = 0, the sides at x = -s and
+      // x = kCols s, grain centres s = 0.995 d apart (squeezed) and speeds
+      // that differ from grain to grain
+      constexpr int kCols = 100, kRows = 50;
+      const double sp = 0.995 * d;
+      for (int r = 0; r < kRows; ++r)
+        for (int c = 0; c < kCols; ++c) {
+          const double vx = std::sin(0.7 * c + 1.3 * r), vy = std::cos(1.1 * c - 0.4 * r);   // cm/s
+          scene.grains.push_back({sp * c, sp * (r + 1), vx, vy, d});
+        }
+      for (int c = -1; c <= kCols; ++c) scene.walls.push_back({sp * c, 0.0, d});
+      for (int r = 1; r <= kRows + 5; ++r) {
+        scene.walls.push_back({-sp, sp * r, d});
+        scene.walls.push_back({sp * kCols, sp * r, d});
+      }
+      Simulation sim(p, scene);
+      EXPECT_GT(static_cast<size_t>(sim.in_hopper()), Simulation::kFuseGrains);
+      sim.set_adaptive_team(false);   // every step on the team (where there is one)
+      const auto run = [&](int steps) {
+        if (batches) {
+          sim.run(steps);
+        } else {
+          for (int k = 0; k < steps; ++k) sim.step();
+        }
+      };
+      const auto touching = [&sim] {
+        int64_t count = 0;
+        for (size_t k = 0; k < sim.neighbors().col.size(); ++k) count += sim.pair_normal_force(k) != 0.0;
+        return count;
+      };
+      run(50);
+      EXPECT_GT(touching(), 3 * sim.in_hopper() / 2);   // pressed together
+      run(2950);   // the packing springs apart, falls back, collides
+      EXPECT_GT(sim.list_builds(), 3);   // through list builds
+      EXPECT_GT(touching(), 0);
+      return sim.state_hash();
+    };
+    const uint64_t team = hash(2, false);
+    EXPECT_EQ(hash(1, false), team);
+    EXPECT_EQ(hash(1, true), team);
+  }
+}
+
 TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   // the team probed against running alone, and its split balanced, as with
   // step(): over a whole probe period, the same bits
