@@ -420,12 +420,7 @@ void Simulation::rebuild() {
 // forces
 
 void Simulation::compute_forces(size_t begin, size_t end) {
-  const auto none = [](size_t, size_t) {};
-  if (p_.contact.rotation) {
-    compute_forces_impl<true, false>(begin, end, nullptr, nullptr, none);
-  } else {
-    compute_forces_impl<false, false>(begin, end, nullptr, nullptr, none);
-  }
+  compute_forces_then(begin, end, nullptr, nullptr, [](size_t, size_t) {});
 }
 
 template <class After>
@@ -641,13 +636,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
 }
 
 void Simulation::forces_and_kick(double half) {
-  const size_t n = g_.size();
-  if (n <= kFuseGrains) {
-    compute_forces(0, n);
-    gather_and_kick(0, n, half, 0);
-    return;
-  }
-  compute_forces_then(0, n, nullptr, nullptr,
+  compute_forces_then(0, g_.size(), nullptr, nullptr,
                       [&](size_t b, size_t e) { gather_and_kick(b, e, half, 0); });
 }
 
@@ -943,16 +932,15 @@ void Simulation::batch_steps(int t, int T) {
     // the last step of the batch: grains below the outlet (the caller
     // removes them after it) or the batch's steps done
     const bool last = (outflow_enabled_ && all_below > 0) || s + 1 == max;
-    if (T == 1 && e - b <= kFuseGrains) {
-      compute_forces(b, e);
-      gather(b, e, 0, last);
-    } else if (T == 1) {
+    if (T == 1) {
       // one thread: the gather, kick and drift of each kFuseGrains grains
       // right after their forces, while their arrays are still in the
-      // cache, their force sums in a scratch (but at the batch's last step,
-      // whose gather leaves the accelerations in ax, ay)
-      double* sx = last ? nullptr : block_sums_.data();
-      double* sy = last ? nullptr : block_sums_.data() + kFuseGrains;
+      // cache, their force sums in a scratch where there is more than one
+      // range (but at the batch's last step, whose gather leaves the
+      // accelerations in ax, ay)
+      const bool scratch = !last && e - b > kFuseGrains;
+      double* sx = scratch ? block_sums_.data() : nullptr;
+      double* sy = scratch ? block_sums_.data() + kFuseGrains : nullptr;
       compute_forces_then(b, e, sx, sy,
                           [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
     } else {

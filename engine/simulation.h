@@ -142,8 +142,8 @@ class Simulation {
   // complete once the rows of its block and the blocks before it are done,
   // and no later block's rows read its state): the same operations on the
   // same numbers as a phase over all grains after the forces. In a batch
-  // their force sums go to a scratch of that size, never out to memory.
-  // Up to kFuseGrains grains, the phases one after the other.
+  // over more than kFuseGrains grains their force sums go to a scratch of
+  // that size, never out to memory.
   static constexpr size_t kFuseGrains = 16 * NeighborList::kBlock;
 
   double kinetic_energy_erg() const;     // translational + rotational
