@@ -21,6 +21,7 @@ add_library(hopper_engine STATIC
   checkpoint.cpp
   memory_estimate.cpp
   contact_batch.cpp
+  pair_scan.cpp
   integrate.cpp
   team_split.cpp
 )

@@ -16,6 +16,7 @@
 
 #include "engine/contact_law.h"
 #include "engine/fill.h"
+#include "engine/pair_scan.h"
 #include "engine/param_table.h"
 #include "engine/rng.h"
 
@@ -485,7 +486,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
   // Most listed pairs do not touch (the list holds every pair within the
   // skin, and these stiff grains touch briefly). So the entries are scanned
   // in chunks for the touching pairs, tested as the law tests "apart" (the
-  // same operations: a pair taken is one the law sees touching); an entry
+  // same operations: a pair taken is one the law sees touching; the grain
+  // pairs eight at a time where the processor can, pair_scan.h); an entry
   // apart gets the law's result for it at once (no force, spring reset),
   // and the touching ones are collected, in entry order and with their
   // springs, into batches of kContactBatch for the law (contact_batch.h).
@@ -613,18 +615,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
     const size_t k_end = L.row[be];
     for (size_t k0 = L.row[bb]; k0 < k_end; k0 += kChunk) {
       const size_t n = std::min(kChunk, k_end - k0);
-      uint32_t* __restrict e = sel + waiting;
-      double* __restrict es = sds + waiting;
-      size_t t = 0;
-      for (size_t q = 0; q < n; ++q) {
-        const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
-        const double dx = x[j] - x[i], dy = y[j] - y[i], R = pR[k];
-        e[t] = k;
-        es[t] = pds[k];
-        t += !(dx * dx + dy * dy >= R * R);
-      }
-      for (size_t q = 0; q < n; ++q) pds[k0 + q] = 0.0;
-      collect(t, pair_batch);
+      collect(scan_touching(k0, n, owner, col, x, y, pR, pds, sel + waiting, sds + waiting),
+              pair_batch);
     }
     if (waiting > 0) pair_batch(0, waiting);
     waiting = 0;

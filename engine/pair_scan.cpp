@@ -1,0 +1,96 @@
+#include "engine/pair_scan.h"
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
+#include "engine/target_clones.h"
+
+namespace hopper {
+
+size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owner,
+                            const uint32_t* __restrict col, const double* __restrict x,
+                            const double* __restrict y, const double* __restrict R,
+                            double* __restrict ds, uint32_t* __restrict sel,
+                            double* __restrict sel_ds) {
+  size_t t = 0;
+  for (size_t q = 0; q < n; ++q) {
+    const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[k];
+    sel[t] = k;
+    sel_ds[t] = ds[k];
+    t += !(dx * dx + dy * dy >= r * r);
+  }
+  for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
+  return t;
+}
+
+#if defined(__x86_64__) && !defined(HOPPER_NO_CLONES)
+#define HOPPER_SCAN_AVX512 1
+namespace {
+__attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
+    size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
+    const double* __restrict x, const double* __restrict y, const double* __restrict R,
+    double* __restrict ds, uint32_t* __restrict sel, double* __restrict sel_ds) {
+  size_t t = 0, q = 0;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512d zero = _mm512_setzero_pd();
+  for (; q + 8 <= n; q += 8) {
+    const size_t k = k0 + q;
+    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner + k));
+    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + k));
+    // the row grains: ascending, eight entries mostly over a few rows, so
+    // loaded as one run of at most eight grains and permuted into place;
+    // the partners gathered
+    const uint32_t i0 = owner[k], span = owner[k + 7] - i0;
+    __m512d xi, yi;
+    if (span < 8) {
+      const __mmask8 run = static_cast<__mmask8>((2u << span) - 1u);
+      // (the masked forms throughout: GCC 12's plain ones read an
+      // undefined source)
+      const __m512i to = _mm512_maskz_cvtepu32_epi64(
+          0xFF, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+      xi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, x + i0));
+      yi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, y + i0));
+    } else {
+      xi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, x, 8);
+      yi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, y, 8);
+    }
+    const __m512d xj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, x, 8);
+    const __m512d yj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, y, 8);
+    const __m512d dx = _mm512_sub_pd(xj, xi), dy = _mm512_sub_pd(yj, yi);
+    const __m512d r = _mm512_loadu_pd(R + k);
+    const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    // !(d2 >= r²): "not greater or equal", true where unordered too
+    const __mmask8 m = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(r, r), _CMP_NGE_UQ);
+    const __m512d s = _mm512_loadu_pd(ds + k);
+    _mm512_storeu_pd(ds + k, zero);
+    const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(sel + t), _mm256_maskz_compress_epi32(m, kk));
+    _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
+    t += static_cast<size_t>(__builtin_popcount(m));
+  }
+  return t + scan_touching_scalar(k0 + q, n - q, owner, col, x, y, R, ds, sel + t, sel_ds + t);
+}
+const bool g_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+}  // namespace
+#endif
+
+bool scan_touching_vectorised() {
+#if defined(HOPPER_SCAN_AVX512)
+  return g_avx512;
+#else
+  return false;
+#endif
+}
+
+size_t scan_touching(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
+                     const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
+                     double* sel_ds) {
+#if defined(HOPPER_SCAN_AVX512)
+  if (g_avx512) return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+#endif
+  return scan_touching_scalar(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+}
+
+}  // namespace hopper

@@ -1,0 +1,117 @@
+// The force phase's scan for touching pairs (pair_scan.h): whichever path
+// the processor takes, the same touching entries, springs and cleared
+// springs as the law's own test of "apart", entry by entry.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "engine/pair_scan.h"
+
+namespace hopper {
+namespace {
+
+struct Entries {
+  std::vector<double> x, y;                // cm, per grain
+  std::vector<uint32_t> owner, col;        // per entry, owner ascending
+  std::vector<double> R, ds;               // cm, per entry
+};
+
+// n grains on a jittered line with rows of 0..max_row partners each, some
+// near (the next few grains), some far (up to `reach` grains on); a few
+// pairs at exactly their sum of radii, a few at NaN
+Entries make_entries(std::mt19937_64& rng, size_t n, int max_row, uint32_t reach) {
+  Entries E;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (size_t i = 0; i < n; ++i) {
+    E.x.push_back(0.1 * static_cast<double>(i % 40) + 0.02 * u(rng));
+    E.y.push_back(0.1 * static_cast<double>(i / 40) + 0.02 * u(rng));
+  }
+  std::uniform_int_distribution<int> row_len(0, max_row);
+  for (uint32_t i = 0; i + 1 < n; ++i) {
+    const int m = row_len(rng);
+    for (int q = 0; q < m; ++q) {
+      const uint32_t span = std::min<uint32_t>(reach, static_cast<uint32_t>(n - 1 - i));
+      const uint32_t j = i + 1 + static_cast<uint32_t>(rng() % span);
+      const double dx = E.x[j] - E.x[i], dy = E.y[j] - E.y[i];
+      const double r = std::sqrt(dx * dx + dy * dy);
+      double R = r * (0.7 + 0.6 * u(rng));   // about half touch
+      if (rng() % 16 == 0) R = r;            // exactly at contact: apart
+      E.owner.push_back(i);
+      E.col.push_back(j);
+      E.R.push_back(R);
+      E.ds.push_back(u(rng) - 0.5);
+    }
+  }
+  if (E.owner.size() > 3) E.R[3] = std::numeric_limits<double>::quiet_NaN();
+  return E;
+}
+
+// the law's test of each entry, one at a time
+std::vector<uint32_t> touching_by_definition(const Entries& E, size_t k0, size_t n) {
+  std::vector<uint32_t> t;
+  for (size_t k = k0; k < k0 + n; ++k) {
+    const double dx = E.x[E.col[k]] - E.x[E.owner[k]], dy = E.y[E.col[k]] - E.y[E.owner[k]];
+    if (!(dx * dx + dy * dy >= E.R[k] * E.R[k])) t.push_back(static_cast<uint32_t>(k));
+  }
+  return t;
+}
+
+void expect_scan_matches(const Entries& E, size_t k0, size_t n, bool scalar) {
+  std::vector<double> ds = E.ds;
+  std::vector<uint32_t> sel(n + 8, 0xDEADBEEF);
+  std::vector<double> sel_ds(n + 8, -99.0);
+  const size_t t =
+      scalar ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                                    E.R.data(), ds.data(), sel.data(), sel_ds.data())
+             : scan_touching(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                             E.R.data(), ds.data(), sel.data(), sel_ds.data());
+  const std::vector<uint32_t> want = touching_by_definition(E, k0, n);
+  ASSERT_EQ(t, want.size()) << "entries " << k0 << ".." << k0 + n;
+  for (size_t q = 0; q < t; ++q) {
+    EXPECT_EQ(sel[q], want[q]) << "touching entry " << q;
+    EXPECT_EQ(sel_ds[q], E.ds[want[q]]) << "spring of entry " << want[q];
+  }
+  for (size_t k = 0; k < ds.size(); ++k) {
+    if (k >= k0 && k < k0 + n)
+      EXPECT_EQ(ds[k], 0.0) << "spring of scanned entry " << k << " not cleared";
+    else
+      EXPECT_EQ(ds[k], E.ds[k]) << "spring of entry " << k << " outside the scan changed";
+  }
+}
+
+TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
+  std::mt19937_64 rng(12345);
+  // short rows and near partners (runs of row grains, the common case),
+  // long rows, and partners far away
+  const struct { int max_row; uint32_t reach; } shapes[] = {{4, 3}, {4, 60}, {12, 200}, {1, 2}};
+  for (const auto& sh : shapes) {
+    const Entries E = make_entries(rng, 900, sh.max_row, sh.reach);
+    ASSERT_GT(E.owner.size(), 300u);
+    for (const bool scalar : {true, false}) {
+      // chunks of every length mod 8, from every offset mod 8
+      for (size_t n : {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{9}, size_t{63}, size_t{256}})
+        for (size_t k0 : {size_t{0}, size_t{3}, size_t{17}})
+          if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, scalar);
+      expect_scan_matches(E, 0, E.owner.size(), scalar);
+    }
+  }
+  RecordProperty("vectorised", scan_touching_vectorised() ? "yes" : "no");
+}
+
+TEST(PairScan, RowsUpToTheLastGrain) {
+  // rows up to the very end of the grain arrays (the vector path loads
+  // runs of row grains, up to the last row grain of eight entries)
+  std::mt19937_64 rng(7);
+  const Entries E = make_entries(rng, 20, 6, 3);
+  const size_t n = E.owner.size();
+  ASSERT_GT(n, 16u);
+  expect_scan_matches(E, 0, n, false);
+  expect_scan_matches(E, n - 9, 9, false);
+}
+
+}  // namespace
+}  // namespace hopper
