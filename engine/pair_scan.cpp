@@ -84,11 +84,12 @@ bool scan_touching_vectorised() {
 #endif
 }
 
-size_t scan_touching(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
+size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                      const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
                      double* sel_ds) {
 #if defined(HOPPER_SCAN_AVX512)
-  if (g_avx512) return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  if (g_avx512 && grains <= kScanVectorMaxGrains)
+    return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 #endif
   return scan_touching_scalar(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 }

@@ -7,8 +7,9 @@
 // `sel` and their springs to `sel_ds` in entry order, and clears the springs
 // of all n entries (an entry apart gets the law's result at once: no force,
 // spring reset; the touching ones get theirs back from the law). On a
-// processor with AVX-512 the entries are tested eight at a time; the result
-// is the same bits either way.
+// processor with AVX-512, in a list of up to kScanVectorMaxGrains grains,
+// the entries are tested eight at a time; the result is the same bits
+// either way.
 #pragma once
 
 #include <cstddef>
@@ -16,10 +17,17 @@
 
 namespace hopper {
 
-// Returns how many entries touch. `sel` and `sel_ds` have room for n (the
+// The vector path pays while the grains' arrays and the list stay in the
+// caches; past some 100,000 grains, where they come from memory, the scalar
+// loop is faster on the machines measured (docs/performance.md), and
+// scan_touching() takes it for lists of more grains than this.
+constexpr size_t kScanVectorMaxGrains = 100000;
+
+// Returns how many entries touch; `grains` is the number of grains of the
+// list the entries belong to. `sel` and `sel_ds` have room for n (the
 // vector path writes whole groups of eight, past the last entry it keeps
 // but never past n).
-size_t scan_touching(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
+size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                      const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
                      double* sel_ds);
 

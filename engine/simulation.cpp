@@ -615,7 +615,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
     const size_t k_end = L.row[be];
     for (size_t k0 = L.row[bb]; k0 < k_end; k0 += kChunk) {
       const size_t n = std::min(kChunk, k_end - k0);
-      collect(scan_touching(k0, n, owner, col, x, y, pR, pds, sel + waiting, sds + waiting),
+      collect(scan_touching(g_.size(), k0, n, owner, col, x, y, pR, pds, sel + waiting,
+                            sds + waiting),
               pair_batch);
     }
     if (waiting > 0) pair_batch(0, waiting);

@@ -15,9 +15,9 @@ namespace hopper {
 namespace {
 
 struct Entries {
-  std::vector<double> x, y;                // cm, per grain
-  std::vector<uint32_t> owner, col;        // per entry, owner ascending
-  std::vector<double> R, ds;               // cm, per entry
+  std::vector<double> x, y;          // cm, per grain
+  std::vector<uint32_t> owner, col;  // per entry, owner ascending
+  std::vector<double> R, ds;         // cm, per entry
 };
 
 // n grains on a jittered line with rows of 0..max_row partners each, some
@@ -38,8 +38,8 @@ Entries make_entries(std::mt19937_64& rng, size_t n, int max_row, uint32_t reach
       const uint32_t j = i + 1 + static_cast<uint32_t>(rng() % span);
       const double dx = E.x[j] - E.x[i], dy = E.y[j] - E.y[i];
       const double r = std::sqrt(dx * dx + dy * dy);
-      double R = r * (0.7 + 0.6 * u(rng));   // about half touch
-      if (rng() % 16 == 0) R = r;            // exactly at contact: apart
+      double R = r * (0.7 + 0.6 * u(rng));  // about half touch
+      if (rng() % 16 == 0) R = r;           // exactly at contact: apart
       E.owner.push_back(i);
       E.col.push_back(j);
       E.R.push_back(R);
@@ -60,14 +60,17 @@ std::vector<uint32_t> touching_by_definition(const Entries& E, size_t k0, size_t
   return t;
 }
 
-void expect_scan_matches(const Entries& E, size_t k0, size_t n, bool scalar) {
+// scalar: scan_touching_scalar; else scan_touching, told the list has
+// `grains` grains (above kScanVectorMaxGrains: the scalar loop)
+void expect_scan_matches(const Entries& E, size_t k0, size_t n, bool scalar, size_t grains = 0) {
+  if (grains == 0) grains = E.x.size();
   std::vector<double> ds = E.ds;
   std::vector<uint32_t> sel(n + 8, 0xDEADBEEF);
   std::vector<double> sel_ds(n + 8, -99.0);
   const size_t t =
       scalar ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
                                     E.R.data(), ds.data(), sel.data(), sel_ds.data())
-             : scan_touching(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+             : scan_touching(grains, k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
                              E.R.data(), ds.data(), sel.data(), sel_ds.data());
   const std::vector<uint32_t> want = touching_by_definition(E, k0, n);
   ASSERT_EQ(t, want.size()) << "entries " << k0 << ".." << k0 + n;
@@ -87,17 +90,22 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
   std::mt19937_64 rng(12345);
   // short rows and near partners (runs of row grains, the common case),
   // long rows, and partners far away
-  const struct { int max_row; uint32_t reach; } shapes[] = {{4, 3}, {4, 60}, {12, 200}, {1, 2}};
+  const struct {
+    int max_row;
+    uint32_t reach;
+  } shapes[] = {{4, 3}, {4, 60}, {12, 200}, {1, 2}};
   for (const auto& sh : shapes) {
     const Entries E = make_entries(rng, 900, sh.max_row, sh.reach);
     ASSERT_GT(E.owner.size(), 300u);
     for (const bool scalar : {true, false}) {
       // chunks of every length mod 8, from every offset mod 8
-      for (size_t n : {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{9}, size_t{63}, size_t{256}})
+      for (size_t n :
+           {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{9}, size_t{63}, size_t{256}})
         for (size_t k0 : {size_t{0}, size_t{3}, size_t{17}})
           if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, scalar);
       expect_scan_matches(E, 0, E.owner.size(), scalar);
     }
+    expect_scan_matches(E, 0, E.owner.size(), false, kScanVectorMaxGrains + 1);
   }
   RecordProperty("vectorised", scan_touching_vectorised() ? "yes" : "no");
 }
