@@ -3,9 +3,13 @@
 // run from the same settled state (app/bench.h).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "app/bench.h"
+#include "engine/pair_scan.h"
 #include "engine/thread_pool.h"
 
 namespace {
@@ -76,3 +80,68 @@ void BM_TeamStepSignals(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_TeamStepSignals)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+namespace {
+
+// The force phase's scan of the listed pairs for the touching ones
+// (engine/pair_scan.h), the scalar loop (arg 0) against the path the
+// processor takes (arg 1; the same loop where it has no AVX-512): 1500
+// grains packed in rows of 40, slightly apart or pressed together at
+// random, each row grain's partners within 1.15 diameters listed in slot
+// order, as a settled pile's list; the list scanned in chunks of 256
+// entries, as the force phase does.
+void BM_PairScan(benchmark::State& state) {
+  const bool scalar = state.range(0) == 0;
+  constexpr size_t kGrains = 1500, kWide = 40;
+  constexpr double kD = 0.1;   // cm
+  std::vector<double> x(kGrains), y(kGrains), R, ds;
+  std::vector<uint32_t> owner, col;
+  uint64_t h = 88172645463325252ull;
+  const auto rnd = [&h] {   // xorshift64, [0, 1)
+    h ^= h << 13;
+    h ^= h >> 7;
+    h ^= h << 17;
+    return static_cast<double>(h >> 11) * 0x1.0p-53;
+  };
+  for (size_t i = 0; i < kGrains; ++i) {
+    const size_t r = i / kWide, c = i % kWide;
+    x[i] = kD * (static_cast<double>(c) + 0.5 * static_cast<double>(r % 2)) + 0.01 * kD * rnd();
+    y[i] = kD * 0.866 * static_cast<double>(r) + 0.01 * kD * rnd();
+  }
+  for (uint32_t i = 0; i < kGrains; ++i)
+    for (uint32_t j = i + 1; j < kGrains && j <= i + kWide + 1; ++j) {
+      const double dx = x[j] - x[i], dy = y[j] - y[i];
+      if (dx * dx + dy * dy > 1.15 * 1.15 * kD * kD) continue;
+      owner.push_back(i);
+      col.push_back(j);
+      R.push_back(kD * (0.99 + 0.02 * rnd()));   // about half touch
+      ds.push_back(0.0);
+    }
+  const size_t n = owner.size();
+  std::vector<uint32_t> sel(256);
+  std::vector<double> sel_ds(256);
+  size_t touching = 0;
+  for (auto _ : state) {
+    for (size_t k0 = 0; k0 < n; k0 += 256) {
+      const size_t m = std::min<size_t>(256, n - k0);
+      touching += scalar ? hopper::scan_touching_scalar(k0, m, owner.data(), col.data(), x.data(),
+                                                         y.data(), R.data(), ds.data(), sel.data(),
+                                                         sel_ds.data())
+                         : hopper::scan_touching(kGrains, k0, m, owner.data(), col.data(),
+                                                 x.data(), y.data(), R.data(), ds.data(),
+                                                 sel.data(), sel_ds.data());
+    }
+    benchmark::DoNotOptimize(touching);
+  }
+  state.counters["entries_per_s"] =
+      benchmark::Counter(static_cast<double>(n) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["entries_a_grain"] = static_cast<double>(n) / kGrains;
+  state.counters["touching"] =
+      static_cast<double>(touching) / static_cast<double>(n * state.iterations());
+  state.SetLabel(scalar ? "scalar" : hopper::scan_touching_vectorised() ? "AVX-512" : "scalar");
+}
+
+}  // namespace
+
+BENCHMARK(BM_PairScan)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
