@@ -19,7 +19,7 @@ namespace hopper {
 
 // The vector path pays while the grains' arrays and the list stay in the
 // caches; past some 100,000 grains, where they come from memory, the scalar
-// loop is faster on the machines measured (docs/performance.md), and
+// loop was faster on the machine measured (docs/performance.md), and
 // scan_touching() takes it for lists of more grains than this.
 constexpr size_t kScanVectorMaxGrains = 100000;
 
@@ -36,7 +36,8 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* owner, const ui
                             const double* x, const double* y, const double* R, double* ds,
                             uint32_t* sel, double* sel_ds);
 
-// whether scan_touching() takes the AVX-512 path on this processor
+// whether scan_touching() takes the AVX-512 path on this processor (for
+// lists of up to kScanVectorMaxGrains grains)
 bool scan_touching_vectorised();
 
 }  // namespace hopper
