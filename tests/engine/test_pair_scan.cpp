@@ -21,8 +21,9 @@ struct Entries {
 };
 
 // n grains on a jittered line with rows of 0..max_row partners each, some
-// near (the next few grains), some far (up to `reach` grains on); a few
-// pairs at exactly their sum of radii, a few at NaN
+// near (the next few grains), some far (up to `reach` grains on); about one
+// pair in 16 with its sum of radii set to its distance (the test then
+// decides by the rounding of r² against dx² + dy²), one with a NaN sum
 Entries make_entries(std::mt19937_64& rng, size_t n, int max_row, uint32_t reach) {
   Entries E;
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -39,7 +40,7 @@ Entries make_entries(std::mt19937_64& rng, size_t n, int max_row, uint32_t reach
       const double dx = E.x[j] - E.x[i], dy = E.y[j] - E.y[i];
       const double r = std::sqrt(dx * dx + dy * dy);
       double R = r * (0.7 + 0.6 * u(rng));  // about half touch
-      if (rng() % 16 == 0) R = r;           // exactly at contact: apart
+      if (rng() % 16 == 0) R = r;           // at the edge of contact
       E.owner.push_back(i);
       E.col.push_back(j);
       E.R.push_back(R);
@@ -98,11 +99,13 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
     const Entries E = make_entries(rng, 900, sh.max_row, sh.reach);
     ASSERT_GT(E.owner.size(), 300u);
     for (const bool scalar : {true, false}) {
-      // chunks of every length mod 8, from every offset mod 8
-      for (size_t n :
-           {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{9}, size_t{63}, size_t{256}})
-        for (size_t k0 : {size_t{0}, size_t{3}, size_t{17}})
+      // chunks of every length mod 8 (0 to 17, and a force phase's 256),
+      // from every offset mod 8
+      for (size_t k0 = 0; k0 < 8; ++k0) {
+        for (size_t n = 0; n <= 17; ++n)
           if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, scalar);
+        expect_scan_matches(E, k0, 256, scalar);
+      }
       expect_scan_matches(E, 0, E.owner.size(), scalar);
     }
     expect_scan_matches(E, 0, E.owner.size(), false, kScanVectorMaxGrains + 1);
