@@ -80,4 +80,33 @@ struct MoveBound {
 void spin_kick_range(size_t b, size_t e, double half, const double* rtq, double* ctq,
                      const double* d, const double* inv_I, double* alpha, double* omega);
 
+// The passes above from one copy of the grains' state into another, for a
+// team's batch (Simulation::batch_steps): the force phase reads one copy
+// while the threads' gathers write the other, so that no thread writes
+// what another thread's forces read. The velocities and positions are read
+// from (vx0, vy0, x0, y0) and written to (vx, vy, x, y), the spins from
+// omega0 into omega, by the same operations, in the same order, as the
+// passes in place; gather_kick_to_range copies the positions.
+void gather_kick_to_range(size_t b, size_t e, double half, double gx, double gy, double* fx,
+                          double* fy, double* cfx, double* cfy, const double* inv_m,
+                          const double* vx0, const double* vy0, const double* x0,
+                          const double* y0, double* vx, double* vy, double* x, double* y);
+double gather_kick_drift_to_range(size_t b, size_t e, double dt, double gx, double gy,
+                                  const double* fx, const double* fy, double* cfx, double* cfy,
+                                  const double* inv_m, const double* vx0, const double* vy0,
+                                  const double* x0, const double* y0, double* vx, double* vy,
+                                  double* x, double* y, const double* xr, const double* yr,
+                                  double y_below_cm, int64_t* below);
+double gather_kick_drift_speed_to_range(size_t b, size_t e, double dt, double gx, double gy,
+                                        const double* fx, const double* fy, double* cfx,
+                                        double* cfy, const double* inv_m, const double* vx0,
+                                        const double* vy0, const double* x0, const double* y0,
+                                        double* vx, double* vy, double* x, double* y,
+                                        double y_below_cm, int64_t* below, double* max_abs_cm);
+// spin_kick_range from omega0 into omega; with `twice`, the next step's
+// first half kick ω += ½Δt α as well (the batch's steps but its last)
+void spin_kick_to_range(size_t b, size_t e, double half, const double* rtq, double* ctq,
+                        const double* d, const double* inv_I, double* alpha, const double* omega0,
+                        double* omega, bool twice);
+
 }  // namespace hopper

@@ -427,31 +427,90 @@ void Simulation::compute_forces(size_t begin, size_t end) {
 template <class After>
 void Simulation::compute_forces_then(size_t begin, size_t end, double* sums_x, double* sums_y,
                                      After&& after) {
+  const StateView s = state_view();
   if (sums_x != nullptr) {
     if (p_.contact.rotation) {
-      compute_forces_impl<true, true>(begin, end, sums_x, sums_y, after);
+      compute_forces_impl<true, true, false>(begin, end, sums_x, sums_y, s, after);
     } else {
-      compute_forces_impl<false, true>(begin, end, sums_x, sums_y, after);
+      compute_forces_impl<false, true, false>(begin, end, sums_x, sums_y, s, after);
     }
   } else if (p_.contact.rotation) {
-    compute_forces_impl<true, false>(begin, end, nullptr, nullptr, after);
+    compute_forces_impl<true, false, false>(begin, end, nullptr, nullptr, s, after);
   } else {
-    compute_forces_impl<false, false>(begin, end, nullptr, nullptr, after);
+    compute_forces_impl<false, false, false>(begin, end, nullptr, nullptr, s, after);
   }
 }
 
-template <bool kRotation, bool kSums, class After>
+void Simulation::compute_forces_cross(int t, size_t b, size_t e, const StateView& s) {
+  const auto none = [](size_t, size_t) {};
+  if (p_.contact.rotation) {
+    cross_forces<true>(t, s);
+    compute_forces_impl<true, false, true>(b, e, nullptr, nullptr, s, none);
+  } else {
+    cross_forces<false>(t, s);
+    compute_forces_impl<false, false, true>(b, e, nullptr, nullptr, s, none);
+  }
+}
+
+void Simulation::find_cross(int t, size_t b, size_t e) {
+  CrossEntries& c = cross_[static_cast<size_t>(t)];
+  c.k.clear();
+  c.ds.clear();
+  const uint32_t* col = nl_.col.data();
+  for (uint32_t k = 0, k_end = nl_.row[b]; k < k_end; ++k)
+    if (col[k] >= b && col[k] < e) {
+      c.k.push_back(k);
+      c.ds.push_back(nl_.ds[k]);
+    }
+}
+
+template <bool kRotation>
+void Simulation::cross_forces(int t, const StateView& s) {
+  CrossEntries& cr = cross_[static_cast<size_t>(t)];
+  const ContactCoeffs c = coeffs_of(p_).with_inverses();
+  const NeighborList& L = nl_;
+  const double* __restrict x = s.x;
+  const double* __restrict y = s.y;
+  const double* __restrict vx = s.vx;
+  const double* __restrict vy = s.vy;
+  const double* __restrict om = s.omega;
+  const double* __restrict d = g_.d.data();
+  double* __restrict cfx = col_fx_.data();
+  double* __restrict cfy = col_fy_.data();
+  double* __restrict ctq = col_tq_.data();
+  // (the partners are of other blocks than their rows: the cuts are whole
+  // blocks, so every such pair goes to the partner's column sums, which
+  // take the earlier rows' entries first)
+  for (size_t q = 0; q < cr.k.size(); ++q) {
+    const uint32_t k = cr.k[q], i = L.owner[k], j = L.col[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], R = L.R[k];
+    // the scan's test (pair_scan.h): apart, no force and the spring reset
+    if (dx * dx + dy * dy >= R * R) {
+      cr.ds[q] = 0.0;
+      continue;
+    }
+    const double spin = kRotation ? om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]) : 0.0;
+    double fx, fy, ft;
+    contact_force(dx, dy, vx[i] - vx[j], vy[i] - vy[j], R, L.m_eff[k], spin, c, cr.ds[q], fx, fy,
+                  ft);
+    cfx[j] -= fx;
+    cfy[j] -= fy;
+    if (kRotation) ctq[j] += ft;
+  }
+}
+
+template <bool kRotation, bool kSums, bool kCross, class After>
 void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
-                                     After&& after) {
+                                     const StateView& st, After&& after) {
   const ContactCoeffs c = coeffs_of(p_).with_inverses();
   NeighborList& L = nl_;
   // local restrict pointers: the pair outputs never alias the grain inputs
-  const double* __restrict x = g_.x.data();
-  const double* __restrict y = g_.y.data();
-  const double* __restrict vx = g_.vx.data();
-  const double* __restrict vy = g_.vy.data();
+  const double* __restrict x = st.x;
+  const double* __restrict y = st.y;
+  const double* __restrict vx = st.vx;
+  const double* __restrict vy = st.vy;
   const double* __restrict d = g_.d.data();
-  const double* __restrict om = g_.omega.data();
+  const double* __restrict om = st.omega;
   const uint32_t* __restrict owner = L.owner.data();
   const double* __restrict pm = L.m_eff.data();
   const double* __restrict pR = L.R.data();
@@ -572,18 +631,21 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
     for (size_t q = 0; q < m; ++q) {
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
-      const bool by_entry = !same && (j >= end || first_row[j] < begin);
+      // (kCross: a partner of a later thread takes the pair itself)
+      const bool away = kCross ? j >= end : !same && (j >= end || first_row[j] < begin);
       pds[k] = s[q];
       ax[at(i)] += fx[q];
       ay[at(i)] += fy[q];
       if (kRotation) rtq[i] += ft[q];
-      *(same ? ax + at(j) : by_entry ? &sink_x : cfx + j) -= fx[q];
-      *(same ? ay + at(j) : by_entry ? &sink_y : cfy + j) -= fy[q];
-      if (kRotation) *(same ? rtq + j : by_entry ? &sink_t : ctq + j) += ft[q];
-      double* const f = by_entry ? tf + 2 * static_cast<size_t>(tpos[k]) : sink_f;
-      f[0] = fx[q];
-      f[1] = fy[q];
-      if (kRotation) *(by_entry ? tt + tpos[k] : &sink_t) = ft[q];
+      *(away ? &sink_x : same ? ax + at(j) : cfx + j) -= fx[q];
+      *(away ? &sink_y : same ? ay + at(j) : cfy + j) -= fy[q];
+      if (kRotation) *(away ? &sink_t : same ? rtq + j : ctq + j) += ft[q];
+      if (!kCross) {
+        double* const f = away ? tf + 2 * static_cast<size_t>(tpos[k]) : sink_f;
+        f[0] = fx[q];
+        f[1] = fy[q];
+        if (kRotation) *(away ? tt + tpos[k] : &sink_t) = ft[q];
+      }
     }
   };
   for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
@@ -626,6 +688,35 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
       group = be;
     }
   }
+}
+
+double Simulation::gather_kick_to(size_t b, size_t e, double half, const StateView& s,
+                                  const StateView& d, int64_t* drift_below,
+                                  double* drift_max_abs) {
+  double* cfx = col_fx_.data();
+  double* cfy = col_fy_.data();
+  double* ax = g_.ax.data();
+  double* ay = g_.ay.data();
+  const double* inv_m = g_.inv_m.data();
+  const double dt = p_.run.dt_s;
+  double mx = 0.0;
+  if (drift_below == nullptr) {
+    gather_kick_to_range(b, e, half, gx_, gy_, ax, ay, cfx, cfy, inv_m, s.vx, s.vy, s.x, s.y, d.vx,
+                         d.vy, d.x, d.y);
+  } else if (drift_max_abs != nullptr) {
+    mx = gather_kick_drift_speed_to_range(b, e, dt, gx_, gy_, ax, ay, cfx, cfy, inv_m, s.vx, s.vy,
+                                          s.x, s.y, d.vx, d.vy, d.x, d.y, y_remove_, drift_below,
+                                          drift_max_abs);
+  } else {
+    mx = gather_kick_drift_to_range(b, e, dt, gx_, gy_, ax, ay, cfx, cfy, inv_m, s.vx, s.vy, s.x,
+                                    s.y, d.vx, d.vy, d.x, d.y, g_.x_ref.data(), g_.y_ref.data(),
+                                    y_remove_, drift_below);
+  }
+  if (p_.contact.rotation) {
+    spin_kick_to_range(b, e, half, row_tq_.data(), col_tq_.data(), g_.d.data(), g_.inv_I.data(),
+                       g_.alpha.data(), s.omega, d.omega, drift_below != nullptr);
+  }
+  return mx;
 }
 
 void Simulation::forces_and_kick(double half) {
@@ -847,8 +938,19 @@ void Simulation::batch_steps(int t, int T) {
   // threads before (first_row): those threads' forces read them, so these
   // gather, and drift for the next step, only once those forces are done;
   // the others right after the thread's own forces
+  // (with cross, on a team: the force phase reads the state's copy of the
+  // step's parity and the gather writes the other, and the thread takes
+  // the pairs of the earlier threads' rows with its grains itself: its
+  // grains gather at once, and the only wait is the barrier after every
+  // drift)
+  const bool cross = T > 1 && batch_cross_;
+  const StateView st[2] = {
+      state_view(), cross ? StateView{alt_x_.data(), alt_y_.data(), alt_vx_.data(),
+                                      alt_vy_.data(), alt_omega_.data()}
+                          : state_view()};
+  if (cross && t > 0) find_cross(t, b, e);
   size_t lead = b;
-  if (t > 0)
+  if (t > 0 && !cross)
     for (size_t i = e; i > b; --i)
       if (nl_.first_row[i - 1] < b) {
         lead = i;
@@ -873,7 +975,7 @@ void Simulation::batch_steps(int t, int T) {
       bound.add_drift(p_.run.dt_s, m, max_abs);
       if (list_expired(bound.cm * bound.cm)) {
         ++bounded_short;
-        m = max_moved_range(b, e, g_.x.data(), g_.y.data(), g_.x_ref.data(), g_.y_ref.data());
+        m = max_moved_range(b, e, st[s & 1].x, st[s & 1].y, g_.x_ref.data(), g_.y_ref.data());
         bound.set_computed(m);
         by_speed = false;
       } else {
@@ -902,6 +1004,18 @@ void Simulation::batch_steps(int t, int T) {
     double a = 0;
     m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr,
                                     sums_x, sums_y));
+    max_abs = std::max(max_abs, a);
+    below += k;
+  };
+  // the same from the state's copy `from` into `to`
+  const auto gather_to = [&](bool last, const StateView& from, const StateView& to) {
+    if (last) {
+      gather_kick_to(b, e, half, from, to, nullptr, nullptr);
+      return;
+    }
+    int64_t k = 0;
+    double a = 0;
+    m = std::max(m, gather_kick_to(b, e, half, from, to, &k, by_speed ? &a : nullptr));
     max_abs = std::max(max_abs, a);
     below += k;
   };
@@ -936,6 +1050,9 @@ void Simulation::batch_steps(int t, int T) {
       double* sy = scratch ? block_sums_.data() + kFuseGrains : nullptr;
       compute_forces_then(b, e, sx, sy,
                           [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
+    } else if (cross) {
+      compute_forces_cross(t, b, e, st[s & 1]);
+      gather_to(last, st[s & 1], st[(s + 1) & 1]);
     } else {
       compute_forces(b, e);
       const uint32_t forces_done = pool_->arrive(t);
@@ -1005,11 +1122,24 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     batch_drift_.assign(2 * static_cast<size_t>(T), DriftSlot{});
   if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
   if (batch_max_ != room) batch_max_ = room;
+  const bool cross = team && batch_cross_;
+  if (cross) {
+    for (BigVector<double>* a : {&alt_x_, &alt_y_, &alt_vx_, &alt_vy_, &alt_omega_}) a->resize(n);
+    if (cross_.size() != static_cast<size_t>(T)) cross_.resize(static_cast<size_t>(T));
+  }
   if (team) {
     team_jobs();
     fit_team_cuts(n, T);
     if (team_timing_) team_timing_ = false;
     pool_->run(team_batch_);
+    // after an odd count of steps, the state is in the second copy
+    if (cross && (batch_done_ & 1) != 0) {
+      g_.x.swap(alt_x_);
+      g_.y.swap(alt_y_);
+      g_.vx.swap(alt_vx_);
+      g_.vy.swap(alt_vy_);
+      if (p_.contact.rotation) g_.omega.swap(alt_omega_);
+    }
   } else {
     if (T > 1) pool_->rest();
     // (the scratch of a batch over more than kFuseGrains grains, once)

@@ -133,6 +133,16 @@ class Simulation {
   void set_team_balance(bool on) { team_balance_ = on; }
   void set_team_cuts(const std::vector<size_t>& cuts);
   const std::vector<size_t>& team_cuts() const { return team_cuts_; }
+  // How a team's batch (run_batch) passes the grains between its threads:
+  // on (the default), the threads wait for each other once a step, after
+  // the drift. The force phase reads one copy of the grains' state while
+  // the gathers write the other, and each thread takes the pairs of the
+  // rows of the threads before it with its own grains itself (the same
+  // law on the same numbers as the rows' thread: the same bits). Off, as
+  // a step() on the team: the rows' thread leaves those pairs' forces in
+  // the list's entries, and the grains that take them gather only after
+  // its forces, a second wait a step. Results do not depend on it.
+  void set_batch_cross(bool on) { batch_cross_ = on; }
   static constexpr int64_t kBalancePeriod = 1024, kBalanceTimed = 64;
   static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128, kTeamTurn = 16;
   static_assert(kTeamProbe % kTeamTurn == 0 && 2 * kTeamProbe < kTeamPeriod);
@@ -203,9 +213,35 @@ class Simulation {
   template <class After>
   void compute_forces_then(size_t begin, size_t end, double* sums_x, double* sums_y,
                            After&& after);
-  template <bool kRotation, bool kSums, class After>
+  // one copy of the grains' moving state: the arrays' data
+  struct StateView {
+    double *x, *y, *vx, *vy, *omega;
+  };
+  StateView state_view() { return {g_.x.data(), g_.y.data(), g_.vx.data(), g_.vy.data(),
+                                   g_.omega.data()}; }
+  // (kCross: the forces of a team's batch, where each thread takes the
+  // pairs of other threads' rows with its grains itself, cross_forces(),
+  // and leaves its own rows' pairs with later threads' grains to them)
+  template <bool kRotation, bool kSums, bool kCross, class After>
   void compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
-                           After&& after);
+                           const StateView& st, After&& after);
+  // a team's batch, thread t of [b, e): the forces of the grains [b, e)
+  // from the state s, the pairs of the rows before b with them first
+  void compute_forces_cross(int t, size_t b, size_t e, const StateView& s);
+  // the list's entries of the rows before b whose partner is in [b, e), in
+  // entry order, and their springs now, into cross_[t]
+  void find_cross(int t, size_t b, size_t e);
+  // their forces on the partners, from the state s, into the partners'
+  // column sums, in entry order: the same operations, the same springs
+  // (kept in cross_[t], as the rows' thread keeps them in the list), as
+  // the rows' thread
+  template <bool kRotation>
+  void cross_forces(int t, const StateView& s);
+  // a team's batch: the gather of [b, e) from the state s into d, and with
+  // drift_below the next step's half kick and drift (as gather_and_kick,
+  // rows_from 0)
+  double gather_kick_to(size_t b, size_t e, double half_dt, const StateView& s,
+                        const StateView& d, int64_t* drift_below, double* drift_max_abs);
   // (rows_from: the grains whose columns take entries from rows before it,
   // another thread's, sum their column's entries rather than take their
   // column sums; 0: none)
@@ -242,6 +278,17 @@ class Simulation {
   BigVector<double> col_fx_, col_fy_, col_tq_;
   // one thread's batch: the force sums of kFuseGrains grains, x then y (dyn)
   std::vector<double> block_sums_;
+  // a team's batch: the second copy of the state (the copies take turns,
+  // StateView), as many grains as the first
+  BigVector<double> alt_x_, alt_y_, alt_vx_, alt_vy_, alt_omega_;
+  // a team's batch: thread t's pairs of earlier threads' rows with its
+  // grains (find_cross), and their springs, written by thread t alone
+  struct alignas(64) CrossEntries {
+    std::vector<uint32_t> k;
+    std::vector<double> ds;   // cm
+  };
+  std::vector<CrossEntries> cross_;
+  bool batch_cross_ = true;   // set_batch_cross()
   Grains g_;
   NeighborList nl_;
   std::unique_ptr<ThreadPool> pool_;
