@@ -430,43 +430,46 @@ void Simulation::compute_forces_then(size_t begin, size_t end, double* sums_x, d
   const StateView s = state_view();
   if (sums_x != nullptr) {
     if (p_.contact.rotation) {
-      compute_forces_impl<true, true, false>(begin, end, sums_x, sums_y, s, after);
+      compute_forces_impl<true, true, false>(begin, end, sums_x, sums_y, s, after, nullptr);
     } else {
-      compute_forces_impl<false, true, false>(begin, end, sums_x, sums_y, s, after);
+      compute_forces_impl<false, true, false>(begin, end, sums_x, sums_y, s, after, nullptr);
     }
   } else if (p_.contact.rotation) {
-    compute_forces_impl<true, false, false>(begin, end, nullptr, nullptr, s, after);
+    compute_forces_impl<true, false, false>(begin, end, nullptr, nullptr, s, after, nullptr);
   } else {
-    compute_forces_impl<false, false, false>(begin, end, nullptr, nullptr, s, after);
+    compute_forces_impl<false, false, false>(begin, end, nullptr, nullptr, s, after, nullptr);
   }
 }
 
 void Simulation::compute_forces_cross(int t, size_t b, size_t e, const StateView& s) {
   const auto none = [](size_t, size_t) {};
+  CrossEntries& cr = cross_[static_cast<size_t>(t)];
   if (p_.contact.rotation) {
-    cross_forces<true>(t, s);
-    compute_forces_impl<true, false, true>(b, e, nullptr, nullptr, s, none);
+    cross_forces<true, false>(cr, s);
+    compute_forces_impl<true, false, true>(b, e, nullptr, nullptr, s, none, &cr);
   } else {
-    cross_forces<false>(t, s);
-    compute_forces_impl<false, false, true>(b, e, nullptr, nullptr, s, none);
+    cross_forces<false, false>(cr, s);
+    compute_forces_impl<false, false, true>(b, e, nullptr, nullptr, s, none, &cr);
   }
 }
 
 void Simulation::find_cross(int t, size_t b, size_t e) {
   CrossEntries& c = cross_[static_cast<size_t>(t)];
-  c.k.clear();
-  c.ds.clear();
+  for (auto* v : {&c.k, &c.same_k}) v->clear();
+  for (auto* v : {&c.ds, &c.same_ds}) v->clear();
+  const uint32_t* owner = nl_.owner.data();
   const uint32_t* col = nl_.col.data();
+  const double* ds = nl_.ds.data();
   for (uint32_t k = 0, k_end = nl_.row[b]; k < k_end; ++k)
     if (col[k] >= b && col[k] < e) {
-      c.k.push_back(k);
-      c.ds.push_back(nl_.ds[k]);
+      const bool same = NeighborList::same_block(owner[k], col[k]);
+      (same ? c.same_k : c.k).push_back(k);
+      (same ? c.same_ds : c.ds).push_back(ds[k]);
     }
 }
 
-template <bool kRotation>
-void Simulation::cross_forces(int t, const StateView& s) {
-  CrossEntries& cr = cross_[static_cast<size_t>(t)];
+template <bool kRotation, bool kSame>
+void Simulation::cross_forces(CrossEntries& cr, const StateView& s) {
   const ContactCoeffs c = coeffs_of(p_).with_inverses();
   const NeighborList& L = nl_;
   const double* __restrict x = s.x;
@@ -475,33 +478,34 @@ void Simulation::cross_forces(int t, const StateView& s) {
   const double* __restrict vy = s.vy;
   const double* __restrict om = s.omega;
   const double* __restrict d = g_.d.data();
-  double* __restrict cfx = col_fx_.data();
-  double* __restrict cfy = col_fy_.data();
-  double* __restrict ctq = col_tq_.data();
-  // (the partners are of other blocks than their rows: the cuts are whole
-  // blocks, so every such pair goes to the partner's column sums, which
-  // take the earlier rows' entries first)
-  for (size_t q = 0; q < cr.k.size(); ++q) {
-    const uint32_t k = cr.k[q], i = L.owner[k], j = L.col[k];
+  // the partner's sums as the rows' thread adds to them: of the same block,
+  // the grain's own (with its wall forces and row), else its column sums
+  double* __restrict sx = kSame ? g_.ax.data() : col_fx_.data();
+  double* __restrict sy = kSame ? g_.ay.data() : col_fy_.data();
+  double* __restrict stq = kSame ? row_tq_.data() : col_tq_.data();
+  const std::vector<uint32_t>& ks = kSame ? cr.same_k : cr.k;
+  std::vector<double>& dss = kSame ? cr.same_ds : cr.ds;
+  for (size_t q = 0; q < ks.size(); ++q) {
+    const uint32_t k = ks[q], i = L.owner[k], j = L.col[k];
     const double dx = x[j] - x[i], dy = y[j] - y[i], R = L.R[k];
     // the scan's test (pair_scan.h): apart, no force and the spring reset
     if (dx * dx + dy * dy >= R * R) {
-      cr.ds[q] = 0.0;
+      dss[q] = 0.0;
       continue;
     }
     const double spin = kRotation ? om[i] * (0.5 * d[i]) + om[j] * (0.5 * d[j]) : 0.0;
     double fx, fy, ft;
-    contact_force(dx, dy, vx[i] - vx[j], vy[i] - vy[j], R, L.m_eff[k], spin, c, cr.ds[q], fx, fy,
+    contact_force(dx, dy, vx[i] - vx[j], vy[i] - vy[j], R, L.m_eff[k], spin, c, dss[q], fx, fy,
                   ft);
-    cfx[j] -= fx;
-    cfy[j] -= fy;
-    if (kRotation) ctq[j] += ft;
+    sx[j] -= fx;
+    sy[j] -= fy;
+    if (kRotation) stq[j] += ft;
   }
 }
 
 template <bool kRotation, bool kSums, bool kCross, class After>
 void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
-                                     const StateView& st, After&& after) {
+                                     const StateView& st, After&& after, CrossEntries* cross) {
   const ContactCoeffs c = coeffs_of(p_).with_inverses();
   NeighborList& L = nl_;
   // local restrict pointers: the pair outputs never alias the grain inputs
@@ -648,8 +652,10 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
       }
     }
   };
-  for (size_t bb = begin; bb < end; bb += NeighborList::kBlock) {
-    const size_t be = std::min(end, bb + NeighborList::kBlock);
+  // (a team's batch may cut within a block: the thread's first and last
+  // blocks are then parts of blocks)
+  for (size_t bb = begin; bb < end;) {
+    const size_t be = std::min(end, (bb | (NeighborList::kBlock - 1)) + 1);
     for (size_t i = bb; i < be; ++i) ax[at(i)] = ay[at(i)] = 0.0;
     if (kRotation)
       for (size_t i = bb; i < be; ++i) alpha[i] = rtq[i] = 0.0;
@@ -673,6 +679,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
     waiting = 0;
     if (kRotation)
       for (size_t i = bb; i < be; ++i) alpha[i] = 0.5 * d[i] * alpha[i];
+    // the pairs of the block's rows before the cut, another thread's, with
+    // the grains after it: first, as those rows come first
+    if (kCross && bb == begin) cross_forces<kRotation, true>(*cross, st);
 
     const size_t k_end = L.row[be];
     for (size_t k0 = L.row[bb]; k0 < k_end; k0 += kChunk) {
@@ -687,6 +696,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
       after(group, be);
       group = be;
     }
+    bb = be;
   }
 }
 
@@ -852,6 +862,29 @@ void Simulation::set_team_cuts(const std::vector<size_t>& cuts) {
   team_cuts_ = cuts;
 }
 
+std::vector<size_t> Simulation::batch_cross_cuts() const {
+  std::vector<size_t> out;
+  for (size_t t = 0; t < cross_cuts_.size(); ++t)
+    out.push_back(cross_range_begin(static_cast<int>(t), g_.size()));
+  return out;
+}
+
+void Simulation::set_batch_cross_cuts(const std::vector<size_t>& cuts) {
+  const int T = pool_->size();
+  const size_t n = g_.size(), units = (n + kCrossUnit - 1) / kCrossUnit;
+  bool ok = cuts.size() == static_cast<size_t>(T) + 1 && cuts.front() == 0 && cuts.back() == n;
+  for (size_t t = 0; ok && t + 1 < cuts.size(); ++t)
+    ok = cuts[t] <= cuts[t + 1] && (t == 0 || cuts[t] % kCrossUnit == 0);
+  if (!ok)
+    throw std::invalid_argument("batch cuts: " + std::to_string(T + 1) +
+                                " grain indices expected, from 0 up to the " + std::to_string(n) +
+                                " grains, never decreasing, those between multiples of " +
+                                std::to_string(kCrossUnit));
+  cross_cuts_.assign(cuts.size(), 0);
+  for (size_t t = 0; t + 1 < cuts.size(); ++t) cross_cuts_[t] = cuts[t] / kCrossUnit;
+  cross_cuts_.back() = units;
+}
+
 double Simulation::drift_max_d2() const {
   double m = 0;
   for (const DriftSlot& d : drift_) m = std::max(m, d.max_d2);
@@ -931,19 +964,20 @@ void Simulation::team_jobs() {
 // next: by the step's parity, in two slots.
 void Simulation::batch_steps(int t, int T) {
   const size_t n = g_.size();
-  const size_t b = T > 1 ? team_range_begin(t, n) : 0, e = T > 1 ? team_range_begin(t + 1, n) : n;
+  // (with cross, on a team: the force phase reads the state's copy of the
+  // step's parity and the gather writes the other, and the thread takes
+  // the pairs of the earlier threads' rows with its grains itself: its
+  // grains gather at once, and the only wait is the barrier after every
+  // drift; the cuts are of grains, cross_cuts_)
+  const bool cross = T > 1 && batch_cross_;
+  const size_t b = cross ? cross_range_begin(t, n) : T > 1 ? team_range_begin(t, n) : 0;
+  const size_t e = cross ? cross_range_begin(t + 1, n) : T > 1 ? team_range_begin(t + 1, n) : n;
   const double half = 0.5 * p_.run.dt_s;
   const int64_t max = batch_max_;
   // the thread's grains [b, lead) take column entries from the rows of the
   // threads before (first_row): those threads' forces read them, so these
   // gather, and drift for the next step, only once those forces are done;
   // the others right after the thread's own forces
-  // (with cross, on a team: the force phase reads the state's copy of the
-  // step's parity and the gather writes the other, and the thread takes
-  // the pairs of the earlier threads' rows with its grains itself: its
-  // grains gather at once, and the only wait is the barrier after every
-  // drift)
-  const bool cross = T > 1 && batch_cross_;
   const StateView st[2] = {
       state_view(), cross ? StateView{alt_x_.data(), alt_y_.data(), alt_vx_.data(),
                                       alt_vy_.data(), alt_omega_.data()}
@@ -1021,6 +1055,7 @@ void Simulation::batch_steps(int t, int T) {
   };
   m = kick_drift(b, e, &below);
   publish(0);
+  double busy = 0;   // s
   int64_t s = 0, all_below = 0;
   bool expired = false;
   for (; s < max; ++s) {
@@ -1051,8 +1086,13 @@ void Simulation::batch_steps(int t, int T) {
       compute_forces_then(b, e, sx, sy,
                           [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
     } else if (cross) {
+      // (every kCrossTimed-th step timed, for the cuts: the thread's work
+      // apart from the wait)
+      const bool timed = s % kCrossTimed == 0;
+      const auto c0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       compute_forces_cross(t, b, e, st[s & 1]);
       gather_to(last, st[s & 1], st[(s + 1) & 1]);
+      if (timed) busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     } else {
       compute_forces(b, e);
       const uint32_t forces_done = pool_->arrive(t);
@@ -1069,6 +1109,7 @@ void Simulation::batch_steps(int t, int T) {
     publish(s + 1);
   }
   batch_bounds_[static_cast<size_t>(t)] = {bounded, bounded_short};
+  if (cross) cross_[static_cast<size_t>(t)].busy_s = busy;
   if (t == 0) {
     batch_done_ = s;
     batch_below_ = all_below;
@@ -1126,12 +1167,22 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   if (cross) {
     for (BigVector<double>* a : {&alt_x_, &alt_y_, &alt_vx_, &alt_vy_, &alt_omega_}) a->resize(n);
     if (cross_.size() != static_cast<size_t>(T)) cross_.resize(static_cast<size_t>(T));
+    const size_t units = (n + kCrossUnit - 1) / kCrossUnit;
+    if (cross_cuts_.size() != static_cast<size_t>(T) + 1)
+      cross_cuts_ = even_cuts(units, T);
+    else if (cross_cuts_.back() != units)
+      cross_cuts_ = rescale_cuts(cross_cuts_, units);
   }
   if (team) {
     team_jobs();
     fit_team_cuts(n, T);
     if (team_timing_) team_timing_ = false;
     pool_->run(team_batch_);
+    if (cross && team_balance_) {
+      std::vector<double> busy(static_cast<size_t>(T));
+      for (int u = 0; u < T; ++u) busy[static_cast<size_t>(u)] = cross_[static_cast<size_t>(u)].busy_s;
+      cross_cuts_ = balance_cuts(cross_cuts_, busy, 0.01);
+    }
     // after an odd count of steps, the state is in the second copy
     if (cross && (batch_done_ & 1) != 0) {
       g_.x.swap(alt_x_);

@@ -143,6 +143,16 @@ class Simulation {
   // the list's entries, and the grains that take them gather only after
   // its forces, a second wait a step. Results do not depend on it.
   void set_batch_cross(bool on) { batch_cross_ = on; }
+  // Its split of the grains: cuts[t] the first grain of thread t, in
+  // multiples of kCrossUnit grains (the last cut the grains' count), moved
+  // after every batch toward equal times of the threads' work unless
+  // set_team_balance(false); empty before the first such batch.
+  // set_batch_cross_cuts() puts them (T + 1 cuts, 0 first, the grains'
+  // count last, the others multiples of kCrossUnit, never decreasing, or
+  // refused with std::invalid_argument).
+  std::vector<size_t> batch_cross_cuts() const;
+  void set_batch_cross_cuts(const std::vector<size_t>& cuts);
+  static constexpr size_t kCrossUnit = 8;
   static constexpr int64_t kBalancePeriod = 1024, kBalanceTimed = 64;
   static constexpr int64_t kTeamPeriod = 8192, kTeamProbe = 128, kTeamTurn = 16;
   static_assert(kTeamProbe % kTeamTurn == 0 && 2 * kTeamProbe < kTeamPeriod);
@@ -222,9 +232,10 @@ class Simulation {
   // (kCross: the forces of a team's batch, where each thread takes the
   // pairs of other threads' rows with its grains itself, cross_forces(),
   // and leaves its own rows' pairs with later threads' grains to them)
+  struct CrossEntries;
   template <bool kRotation, bool kSums, bool kCross, class After>
   void compute_forces_impl(size_t begin, size_t end, double* sums_x, double* sums_y,
-                           const StateView& st, After&& after);
+                           const StateView& st, After&& after, CrossEntries* cross);
   // a team's batch, thread t of [b, e): the forces of the grains [b, e)
   // from the state s, the pairs of the rows before b with them first
   void compute_forces_cross(int t, size_t b, size_t e, const StateView& s);
@@ -235,8 +246,10 @@ class Simulation {
   // column sums, in entry order: the same operations, the same springs
   // (kept in cross_[t], as the rows' thread keeps them in the list), as
   // the rows' thread
-  template <bool kRotation>
-  void cross_forces(int t, const StateView& s);
+  // (kSame: those whose rows share the partner's block, which precede
+  // the cut there, into the partner's own sums, after its wall forces)
+  template <bool kRotation, bool kSame>
+  void cross_forces(CrossEntries& cr, const StateView& s);
   // a team's batch: the gather of [b, e) from the state s into d, and with
   // drift_below the next step's half kick and drift (as gather_and_kick,
   // rows_from 0)
@@ -284,11 +297,21 @@ class Simulation {
   // a team's batch: thread t's pairs of earlier threads' rows with its
   // grains (find_cross), and their springs, written by thread t alone
   struct alignas(64) CrossEntries {
-    std::vector<uint32_t> k;
-    std::vector<double> ds;   // cm
+    std::vector<uint32_t> k, same_k;   // the pairs across blocks, within the cut's block
+    std::vector<double> ds, same_ds;   // cm
+    double busy_s = 0;                 // s, the thread's work in the batch's timed steps
   };
   std::vector<CrossEntries> cross_;
   bool batch_cross_ = true;   // set_batch_cross()
+  // a team's batch with cross: the cuts in units of kCrossUnit grains
+  // (a cache line of each array: no line holds two threads' grains), moved
+  // by the threads' times in every kCrossTimed-th step after each batch
+  // (team_split.h), written by the caller only between batches
+  std::vector<size_t> cross_cuts_;
+  static constexpr int64_t kCrossTimed = 8;
+  size_t cross_range_begin(int t, size_t n) const {
+    return std::min(n, cross_cuts_[static_cast<size_t>(t)] * kCrossUnit);
+  }
   Grains g_;
   NeighborList nl_;
   std::unique_ptr<ThreadPool> pool_;

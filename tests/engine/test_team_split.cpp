@@ -104,10 +104,11 @@ TEST(TeamSplit, CutsStayWhereTheGainIsSmallOrUnknown) {
 namespace {
 
 // a gas over many blocks (12,480 grains, 49 blocks), as the contact tests'
-Simulation* make_gas(int threads) {
+Simulation* make_gas(int threads, bool rotation = false) {
   Params p;
   p.run.threads = threads;
   p.contact.gamma_hz = 0;
+  p.contact.rotation = rotation;
   auto* sim = new Simulation(p, test::compressed_lattice(120, 104, 0.1, 23, 4));
   sim->set_adaptive_team(false);   // every step on the team
   return sim;
@@ -177,4 +178,78 @@ TEST(TeamSplit, BadCutsAreRefused) {
   const std::vector<size_t> good{0, 20, 49};
   team->set_team_cuts(good);
   EXPECT_EQ(team->team_cuts(), good);
+}
+
+namespace {
+
+// `steps` steps in batches (run_batch), as many as each may take
+void run_batches(Simulation& sim, int64_t steps) {
+  for (int64_t s = 0; s < steps;) s += sim.run_batch(steps - s);
+}
+
+}  // namespace
+
+TEST(TeamSplit, TheTeamsBatchesSplitAnywhereWithTheSameBits) {
+  // a team's batches cut in grains, multiples of kCrossUnit: within a
+  // block, at a block's edge, a unit from either end, three threads with
+  // two cuts in one block; each thread takes the pairs of the rows before
+  // its first grain with its grains itself (set_batch_cross)
+  constexpr size_t U = Simulation::kCrossUnit;
+  static_assert(NeighborList::kBlock % U == 0);
+  for (bool rotation : {false, true}) {
+    SCOPED_TRACE(std::string("rotation ") + (rotation ? "on" : "off"));
+    const int kSteps = 150;
+    std::unique_ptr<Simulation> alone(make_gas(1, rotation));
+    run_batches(*alone, kSteps);
+    const Grains& a = alone->grains();
+    const size_t n = a.size();
+    ASSERT_EQ(n, 12480u);
+    const std::vector<std::vector<size_t>> splits{
+        {0, U, n},       {0, n - U, n},        {0, 25 * U, n},       {0, 256, n},
+        {0, 6232, n},    {0, 125 * U, 151 * U, n}, {0, U, 2 * U, n}, {0, 0, n}};
+    for (const std::vector<size_t>& cuts : splits) {
+      std::string where = "cuts";
+      for (size_t c : cuts) where += " " + std::to_string(c);
+      SCOPED_TRACE(where);
+      std::unique_ptr<Simulation> team(make_gas(static_cast<int>(cuts.size()) - 1, rotation));
+      team->set_team_balance(false);
+      team->set_batch_cross_cuts(cuts);
+      run_batches(*team, kSteps);
+      EXPECT_EQ(team->batch_cross_cuts(), cuts);   // not moved with the balance off
+      const Grains& g = team->grains();
+      EXPECT_TRUE(same_bits(g.x, a.x));
+      EXPECT_TRUE(same_bits(g.y, a.y));
+      EXPECT_TRUE(same_bits(g.vx, a.vx));
+      EXPECT_TRUE(same_bits(g.vy, a.vy));
+      EXPECT_TRUE(same_bits(g.omega, a.omega));
+      EXPECT_EQ(team->state_hash(), alone->state_hash());
+    }
+    // the balanced batches, and the batches that pass the pairs' forces in
+    // the list's entries (a second wait a step), the same bits
+    for (bool cross : {true, false}) {
+      std::unique_ptr<Simulation> team(make_gas(2, rotation));
+      team->set_batch_cross(cross);
+      run_batches(*team, kSteps);
+      EXPECT_EQ(team->state_hash(), alone->state_hash()) << "cross " << cross;
+      EXPECT_EQ(team->batch_cross_cuts().size(), cross ? 3u : 0u);
+    }
+  }
+}
+
+TEST(TeamSplit, BadBatchCutsAreRefused) {
+  std::unique_ptr<Simulation> team(make_gas(2));
+  const size_t n = team->grains().size();
+  for (const std::vector<size_t>& bad : std::vector<std::vector<size_t>>{
+           {0, n}, {0, 8, 16, n}, {8, 16, n}, {0, 16, n - 1}, {0, 12, n}, {0, 32, 16}}) {
+    try {
+      team->set_batch_cross_cuts(bad);
+      ADD_FAILURE() << "accepted batch cuts of size " << bad.size();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("12480 grains"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("multiples of 8"), std::string::npos) << e.what();
+    }
+  }
+  const std::vector<size_t> good{0, 200, n};
+  team->set_batch_cross_cuts(good);
+  EXPECT_EQ(team->batch_cross_cuts(), good);
 }
