@@ -961,7 +961,9 @@ void Simulation::team_jobs() {
 // rows' columns) only after those threads' forces; every thread's forces
 // wait for the barrier after every drift. A thread reads the others' drift
 // results of a step while the first to finish it may already publish the
-// next: by the step's parity, in two slots.
+// next: by the step's parity, in two pairs of the words a thread hands
+// over with its arrival at the barrier (ThreadPool::put), which the same
+// line carries.
 void Simulation::batch_steps(int t, int T) {
   const size_t n = g_.size();
   // (with cross, on a team: the force phase reads the state's copy of the
@@ -1019,9 +1021,11 @@ void Simulation::batch_steps(int t, int T) {
       bound.set_computed(m);
     }
     if (!by_speed) by_speed = !list_expired(4.0 * bound.cm * bound.cm);
-    DriftSlot& mine = batch_drift_[static_cast<size_t>(2 * t) + static_cast<size_t>(s & 1)];
-    mine.max_d2 = m;
-    mine.below = below;
+    // (handed over with the barrier's arrival, in its line)
+    uint64_t m_bits;
+    std::memcpy(&m_bits, &m, sizeof m_bits);
+    pool_->put(t, 2 * static_cast<int>(s & 1), m_bits);
+    pool_->put(t, 2 * static_cast<int>(s & 1) + 1, static_cast<uint64_t>(below));
     m = 0;
     max_abs = 0;
     below = 0;
@@ -1063,9 +1067,11 @@ void Simulation::batch_steps(int t, int T) {
     double all_m = 0;
     all_below = 0;
     for (int u = 0; u < T; ++u) {
-      const DriftSlot& d = batch_drift_[static_cast<size_t>(2 * u) + static_cast<size_t>(s & 1)];
-      all_m = std::max(all_m, d.max_d2);
-      all_below += d.below;
+      double d_m2;
+      const uint64_t m_bits = pool_->take(u, 2 * static_cast<int>(s & 1));
+      std::memcpy(&d_m2, &m_bits, sizeof d_m2);
+      all_m = std::max(all_m, d_m2);
+      all_below += static_cast<int64_t>(pool_->take(u, 2 * static_cast<int>(s & 1) + 1));
     }
     if (list_expired(all_m)) {
       expired = true;
@@ -1159,8 +1165,6 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   const size_t n = g_.size();
   if (p_.contact.rotation) alpha_stale_ = true;
   team_now_ = team;
-  if (batch_drift_.size() != 2 * static_cast<size_t>(T))
-    batch_drift_.assign(2 * static_cast<size_t>(T), DriftSlot{});
   if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
   if (batch_max_ != room) batch_max_ = room;
   const bool cross = team && batch_cross_;

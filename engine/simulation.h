@@ -344,10 +344,6 @@ class Simulation {
   alignas(64) std::vector<size_t> team_cuts_;
   bool team_timing_ = false;
   int64_t batch_max_ = 0;           // the steps the team's run_batch wake may take
-  // run_batch's drift results: thread t's of an even step at 2t, of an odd
-  // one at 2t + 1 (a thread reads the others' of a step while the first to
-  // finish it already drifts the next)
-  std::vector<DriftSlot> batch_drift_;
   // thread t's count of its drifts in the batch that took the bound, and
   // of those whose bound fell short (a cache line each)
   struct alignas(64) BoundCount {

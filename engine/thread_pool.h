@@ -65,6 +65,18 @@ class ThreadPool {
   uint32_t arrive(int t);
   void wait_for(int u, uint32_t e) const;
 
+  // A few words that thread t hands to the others with its next arrival,
+  // in the cache line of its count, so that one transfer of the line
+  // carries both: put(t, w, v) before arrive(t) (or barrier(t)), and any
+  // thread u that has waited for that arrival reads take(t, w). A word put
+  // for one barrier must not be put again before every reader has taken
+  // it (the readers alternate between words by the barrier's parity, say).
+  static constexpr int kWords = 4;
+  void put(int t, int w, uint64_t v) {
+    lines_[t].words[w].store(v, std::memory_order_relaxed);
+  }
+  uint64_t take(int u, int w) const { return lines_[u].words[w].load(std::memory_order_relaxed); }
+
   // how long a waiting thread spins before it sleeps, while the teams of
   // the process have a core a thread (with more threads than cores it spins
   // 256 pauses, then yields 64 times)
@@ -97,7 +109,9 @@ class ThreadPool {
   struct alignas(64) Line {
     std::atomic<uint32_t> done{0};      // the last run it finished (workers)
     std::atomic<uint32_t> arrived{0};   // the barriers it has reached, counted over all runs
+    std::atomic<uint64_t> words[kWords] = {};   // put()
   };
+  static_assert(sizeof(Line) == 64);
 
   int size_;
   std::vector<std::thread> threads_;
