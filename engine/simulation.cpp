@@ -1138,7 +1138,8 @@ int64_t Simulation::batch_room(bool& team) const {
     team = team_pays_;
     room = kTeamPeriod - team_clock_;
   }
-  if (T > 1 && team_balance_) {
+  if (T > 1 && team_balance_ && !(team && batch_cross_)) {
+    // (a team's batch with cross moves its own cuts, after every batch)
     const int64_t into = steps_ % kBalancePeriod;
     if (team) {
       // not in the balance period's timed steps

@@ -358,7 +358,8 @@ TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   // the team probed against running alone, and its split balanced, as with
   // step(): over a whole probe period, the same bits
   // (which way the probe finds faster depends on the machine; either way
-  // the batches stop at the probe and at the balance's timed steps)
+  // the batches stop at the probe, and alone at the step that moves the
+  // team's cuts; on the team, the batches move their own)
   const Params p = batch_params(2, false);
   Simulation a(p), b(p);
   const int64_t multi =
