@@ -1133,10 +1133,17 @@ int64_t Simulation::batch_room(bool& team) const {
   team = T > 1 && n >= 2 * static_cast<size_t>(T);
   int64_t room = INT64_MAX;
   if (team && adaptive_team_) {
-    // not while probing; on the team where the last probe chose it
-    if (team_clock_ < 2 * kTeamProbe) return 0;
-    team = team_pays_;
-    room = kTeamPeriod - team_clock_;
+    if (team_clock_ < 2 * kTeamProbe) {
+      // probing: the rest of a turn, alone or on the team as the turn is
+      // (its first step, untimed, step()'s), timed by run_batch
+      if (team_clock_ % kTeamTurn == 0) return 0;
+      team = (team_clock_ / kTeamTurn) % 2 == 1;
+      room = kTeamTurn - team_clock_ % kTeamTurn;
+    } else {
+      // on the team where the last probe chose it
+      team = team_pays_;
+      room = kTeamPeriod - team_clock_;
+    }
   }
   if (T > 1 && team_balance_ && !(team && batch_cross_)) {
     // (a team's batch with cross moves its own cuts, after every batch)
@@ -1164,6 +1171,11 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   }
   const int T = pool_->size();
   const size_t n = g_.size();
+  // (a probe's turn, alone or on the team: timed, as step() times it)
+  const int64_t clock0 = team_clock_;
+  const bool probing =
+      adaptive_team_ && T > 1 && n >= 2 * static_cast<size_t>(T) && clock0 < 2 * kTeamProbe;
+  const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   if (p_.contact.rotation) alpha_stale_ = true;
   team_now_ = team;
   if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
@@ -1224,6 +1236,14 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     ++steps_;
   } else {
     handle_outflow();
+  }
+  if (probing) {
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    (team ? probe_team_s_ : probe_alone_s_) += dt;
+    if (clock0 + done >= 2 * kTeamProbe) {
+      team_pays_ = probe_team_s_ < probe_alone_s_;
+      probe_alone_s_ = probe_team_s_ = 0;
+    }
   }
   return done;
 }

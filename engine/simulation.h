@@ -117,8 +117,9 @@ class Simulation {
   // team are timed, in turns of kTeamTurn steps (alone first), so that a
   // machine whose speed changes during the probe slows both ways alike, and
   // the faster way runs the rest of the period (a small hopper, or a machine
-  // whose other cores are busy, can be faster alone). Results do not depend
-  // on it. Off: the team runs every step.
+  // whose other cores are busy, can be faster alone); run_batch() runs each
+  // turn's steps after its first as one batch, timed as a whole. Results do
+  // not depend on it. Off: the team runs every step.
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }

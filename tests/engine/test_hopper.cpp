@@ -368,6 +368,29 @@ TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   EXPECT_GT(b.list_builds(), 5);
 }
 
+TEST(Batch, TheProbesTurnsRunAsBatches) {
+  // the probe's turns, alone and on the team by turns: each turn's first
+  // step is step()'s, the rest one batch, alone or on the team as the turn
+  // is, never past the turn's end
+  const Params p = batch_params(2, false);
+  Simulation sim(p);
+  int64_t multi = 0;
+  while (sim.steps() < 2 * Simulation::kTeamProbe) {
+    const int64_t k = sim.steps() % Simulation::kTeamPeriod, into = k % Simulation::kTeamTurn;
+    const int64_t done = sim.run_batch(1000);
+    ASSERT_GE(done, 1);
+    ASSERT_LE(done, into == 0 ? 1 : Simulation::kTeamTurn - into) << "step " << k;
+    EXPECT_EQ(sim.team_in_use(), (k / Simulation::kTeamTurn) % 2 == 1) << "step " << k;
+    multi += done > 1;
+  }
+  EXPECT_EQ(sim.steps(), 2 * Simulation::kTeamProbe);
+  EXPECT_GT(multi, 8);
+  // then the way the probe found faster, in batches as long as they go
+  int64_t longest = 0;
+  for (int c = 0; c < 20; ++c) longest = std::max(longest, sim.run_batch(1000));
+  EXPECT_GT(longest, Simulation::kTeamTurn);
+}
+
 TEST(Batch, ABoundThatFallsShortHasTheMovesComputed) {
   // a grain rattling between two wall grains (elastic, frictionless): the
   // bound of its moves, a sum of its speeds step by step, grows while its
