@@ -80,6 +80,30 @@ TEST(ThreadPool, BarriersOrderThePhasesOfARun) {
   }
 }
 
+TEST(ThreadPool, WordsPutBeforeABarrierAreTakenAfterIt) {
+  // a batch's drift results: each thread puts its words for a barrier by
+  // the barrier's parity, and reads every thread's after it, while a
+  // thread that is through may already put the next barrier's
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads);
+    const size_t T = static_cast<size_t>(threads);
+    std::vector<int64_t> errors(T, 0);
+    pool.run([&](int t) {
+      for (uint64_t r = 1; r <= 20000; ++r) {
+        const int w = 2 * static_cast<int>(r & 1);
+        pool.put(t, w, r * 1000 + static_cast<uint64_t>(t));
+        pool.put(t, w + 1, ~r);
+        pool.barrier(t);
+        for (int u = 0; u < threads; ++u) {
+          errors[static_cast<size_t>(t)] += pool.take(u, w) != r * 1000 + static_cast<uint64_t>(u);
+          errors[static_cast<size_t>(t)] += pool.take(u, w + 1) != ~r;
+        }
+      }
+    });
+    for (size_t t = 0; t < T; ++t) EXPECT_EQ(errors[t], 0) << threads << " threads, thread " << t;
+  }
+}
+
 TEST(ThreadPool, WaitForOrdersAThreadAfterTheOnesItNeeds) {
   // the step's gather: thread t needs what the threads before it wrote
   // before arriving, and nothing from the threads after it
