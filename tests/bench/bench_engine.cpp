@@ -83,6 +83,43 @@ BENCHMARK(BM_TeamStepSignals)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTim
 
 namespace {
 
+// What a barrier costs a team of two between steps of work: each thread
+// does the same few microseconds of its own arithmetic on its own array
+// (a step's half at 1500 grains is some 7 µs), 1000 steps a run, and with
+// arg 1 meets the other at a barrier after each step (as a batch's steps
+// do), with arg 0 never. The time of a run in ms is a step's in µs; the
+// difference of the two is the barrier's cost with work between (a line's
+// transfer each way, and the two threads' work ending at different times).
+void BM_TeamBarrierBetweenSteps(benchmark::State& state) {
+  hopper::ThreadPool pool(2);
+  const bool meet = state.range(0) != 0;
+  constexpr int kSteps = 1000;
+  std::vector<double> a(2 * 1024, 1.0);   // each thread's 700 values on lines of their own
+  double out[2] = {0, 0};
+  for (auto _ : state) {
+    pool.run([&](int t) {
+      double* v = a.data() + 1024 * t;
+      double sum = 0;
+      for (int k = 0; k < kSteps; ++k) {
+        for (int r = 0; r < 2; ++r)
+          for (int i = 0; i < 700; ++i) {
+            v[i] = v[i] * 0.999 + 0.001 * sum;
+            sum += v[i];
+          }
+        if (meet) pool.barrier(t);
+      }
+      out[t] = sum;
+    });
+    benchmark::DoNotOptimize(out);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_TeamBarrierBetweenSteps)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
 // The force phase's scan of the listed pairs for the touching ones
 // (engine/pair_scan.h), the scalar loop (arg 0) against the path the
 // processor takes (arg 1; the same loop where it has no AVX-512): 1500
