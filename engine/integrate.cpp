@@ -36,41 +36,46 @@ namespace {
   count += y < y_below ? 1 : 0;
 }
 
-// Grain i's second half kick, from its force sums (fx + cfx, cleared),
-// then at once the next step's first half kick and its drift, as
-// gather_kick_range and kick_drift_range do them; (ux, uy) the velocity it
-// drifted with.
+// Grain i's second half kick, from its force sums (fx + cfx, cleared) and
+// its velocity (vxi, vyi), then at once the next step's first half kick:
+// (ux, uy), the velocity it drifts with, as gather_kick_range and
+// kick_drift_range compute it.
+[[gnu::always_inline]] inline void kick_kick(size_t i, double half, double gx, double gy,
+                                             const double* __restrict fx,
+                                             const double* __restrict fy, double* __restrict cfx,
+                                             double* __restrict cfy,
+                                             const double* __restrict inv_m, double vxi,
+                                             double vyi, double& ux, double& uy) {
+  const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
+  cfx[i] = cfy[i] = 0.0;
+  ux = vxi + half * ai;
+  uy = vyi + half * bi;
+  ux += half * ai;
+  uy += half * bi;
+}
+
+// kick_kick, then the drift, in place
 [[gnu::always_inline]] inline void kick_kick_drift(
     size_t i, double dt, double half, double gx, double gy, const double* __restrict fx,
     const double* __restrict fy, double* __restrict cfx, double* __restrict cfy,
     const double* __restrict inv_m, double* __restrict vx, double* __restrict vy,
     double* __restrict x, double* __restrict y, double& ux, double& uy) {
-  const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
-  cfx[i] = cfy[i] = 0.0;
-  ux = vx[i] + half * ai;
-  uy = vy[i] + half * bi;
-  ux += half * ai;
-  uy += half * bi;
+  kick_kick(i, half, gx, gy, fx, fy, cfx, cfy, inv_m, vx[i], vy[i], ux, uy);
   vx[i] = ux;
   vy[i] = uy;
   x[i] += dt * ux;
   y[i] += dt * uy;
 }
 
-// kick_kick_drift from one copy of the state (vx0, vy0, x0, y0) into
-// another (vx, vy, x, y): the same operations
+// the same from one copy of the state (vx0, vy0, x0, y0) into another
+// (vx, vy, x, y)
 [[gnu::always_inline]] inline void kick_kick_drift_to(
     size_t i, double dt, double half, double gx, double gy, const double* __restrict fx,
     const double* __restrict fy, double* __restrict cfx, double* __restrict cfy,
     const double* __restrict inv_m, const double* __restrict vx0, const double* __restrict vy0,
     const double* __restrict x0, const double* __restrict y0, double* __restrict vx,
     double* __restrict vy, double* __restrict x, double* __restrict y, double& ux, double& uy) {
-  const double ai = gx + (fx[i] + cfx[i]) * inv_m[i], bi = gy + (fy[i] + cfy[i]) * inv_m[i];
-  cfx[i] = cfy[i] = 0.0;
-  ux = vx0[i] + half * ai;
-  uy = vy0[i] + half * bi;
-  ux += half * ai;
-  uy += half * bi;
+  kick_kick(i, half, gx, gy, fx, fy, cfx, cfy, inv_m, vx0[i], vy0[i], ux, uy);
   vx[i] = ux;
   vy[i] = uy;
   x[i] = x0[i] + dt * ux;
