@@ -123,7 +123,8 @@ class Simulation {
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }
-  // The team's split of the grains (engine/team_split.h): whole blocks of
+  // The team's split of the grains in step() (engine/team_split.h; a
+  // team's batch has its own, batch_cross_cuts()): whole blocks of
   // NeighborList::kBlock grains, cuts[t] the first block of thread t. Every
   // kBalancePeriod steps the team's first kBalanceTimed steps are timed,
   // each thread's work apart from its waits, and the split moves toward

@@ -1,8 +1,10 @@
-// The team's split of the grains: contiguous ranges of whole blocks, one a
+// The team's split of the grains: contiguous ranges of whole units, one a
 // thread, moved by the threads' measured times so that a thread on a slower
-// core (a virtual machine's vCPUs are not always alike) takes fewer blocks.
-// Results do not depend on the split: every sum of the step is over fixed
-// blocks in a fixed order whichever thread computes it.
+// core (a virtual machine's vCPUs are not always alike) takes fewer units.
+// The units are blocks of grains for step()'s team, runs of 8 grains for a
+// team's batch (Simulation::batch_cross_cuts); "blocks" below. Results do
+// not depend on the split: every sum of the step is over fixed blocks in a
+// fixed order whichever thread computes it.
 #pragma once
 
 #include <cstddef>
