@@ -976,15 +976,15 @@ void Simulation::batch_steps(int t, int T) {
   const size_t e = cross ? cross_range_begin(t + 1, n) : T > 1 ? team_range_begin(t + 1, n) : n;
   const double half = 0.5 * p_.run.dt_s;
   const int64_t max = batch_max_;
-  // the thread's grains [b, lead) take column entries from the rows of the
-  // threads before (first_row): those threads' forces read them, so these
-  // gather, and drift for the next step, only once those forces are done;
-  // the others right after the thread's own forces
   const StateView st[2] = {
       state_view(), cross ? StateView{alt_x_.data(), alt_y_.data(), alt_vx_.data(),
                                       alt_vy_.data(), alt_omega_.data()}
                           : state_view()};
   if (cross && t > 0) find_cross(t, b, e);
+  // without cross, the thread's grains [b, lead) take column entries from
+  // the rows of the threads before (first_row): those threads' forces read
+  // them, so these gather, and drift for the next step, only once those
+  // forces are done; the others right after the thread's own forces
   size_t lead = b;
   if (t > 0 && !cross)
     for (size_t i = e; i > b; --i)
@@ -1094,11 +1094,12 @@ void Simulation::batch_steps(int t, int T) {
     } else if (cross) {
       // (every kCrossTimed-th step timed, for the cuts: the thread's work
       // apart from the wait)
+      using clock = std::chrono::steady_clock;
       const bool timed = s % kCrossTimed == 0;
-      const auto c0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+      const auto c0 = timed ? clock::now() : clock::time_point{};
       compute_forces_cross(t, b, e, st[s & 1]);
       gather_to(last, st[s & 1], st[(s + 1) & 1]);
-      if (timed) busy += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+      if (timed) busy += std::chrono::duration<double>(clock::now() - c0).count();
     } else {
       compute_forces(b, e);
       const uint32_t forces_done = pool_->arrive(t);
@@ -1175,7 +1176,8 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   const int64_t clock0 = team_clock_;
   const bool probing =
       adaptive_team_ && T > 1 && n >= 2 * static_cast<size_t>(T) && clock0 < 2 * kTeamProbe;
-  const auto t0 = probing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  using clock = std::chrono::steady_clock;
+  const auto t0 = probing ? clock::now() : clock::time_point{};
   if (p_.contact.rotation) alpha_stale_ = true;
   team_now_ = team;
   if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
@@ -1197,7 +1199,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     pool_->run(team_batch_);
     if (cross && team_balance_) {
       std::vector<double> busy(static_cast<size_t>(T));
-      for (int u = 0; u < T; ++u) busy[static_cast<size_t>(u)] = cross_[static_cast<size_t>(u)].busy_s;
+      for (size_t u = 0; u < busy.size(); ++u) busy[u] = cross_[u].busy_s;
       cross_cuts_ = balance_cuts(cross_cuts_, busy, 0.01);
     }
     // after an odd count of steps, the state is in the second copy
@@ -1238,7 +1240,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     handle_outflow();
   }
   if (probing) {
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double dt = std::chrono::duration<double>(clock::now() - t0).count();
     (team ? probe_team_s_ : probe_alone_s_) += dt;
     if (clock0 + done >= 2 * kTeamProbe) {
       team_pays_ = probe_team_s_ < probe_alone_s_;

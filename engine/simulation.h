@@ -229,8 +229,9 @@ class Simulation {
   struct StateView {
     double *x, *y, *vx, *vy, *omega;
   };
-  StateView state_view() { return {g_.x.data(), g_.y.data(), g_.vx.data(), g_.vy.data(),
-                                   g_.omega.data()}; }
+  StateView state_view() {
+    return {g_.x.data(), g_.y.data(), g_.vx.data(), g_.vy.data(), g_.omega.data()};
+  }
   // (kCross: the forces of a team's batch, where each thread takes the
   // pairs of other threads' rows with its grains itself, cross_forces(),
   // and leaves its own rows' pairs with later threads' grains to them)

@@ -72,9 +72,7 @@ class ThreadPool {
   // for one barrier must not be put again before every reader has taken
   // it (the readers alternate between words by the barrier's parity, say).
   static constexpr int kWords = 4;
-  void put(int t, int w, uint64_t v) {
-    lines_[t].words[w].store(v, std::memory_order_relaxed);
-  }
+  void put(int t, int w, uint64_t v) { lines_[t].words[w].store(v, std::memory_order_relaxed); }
   uint64_t take(int u, int w) const { return lines_[u].words[w].load(std::memory_order_relaxed); }
 
   // how long a waiting thread spins before it sleeps, while the teams of

@@ -205,8 +205,8 @@ TEST(TeamSplit, TheTeamsBatchesSplitAnywhereWithTheSameBits) {
     const size_t n = a.size();
     ASSERT_EQ(n, 12480u);
     const std::vector<std::vector<size_t>> splits{
-        {0, U, n},       {0, n - U, n},        {0, 25 * U, n},       {0, 256, n},
-        {0, 6232, n},    {0, 125 * U, 151 * U, n}, {0, U, 2 * U, n}, {0, 0, n}};
+        {0, U, n},    {0, n - U, n},           {0, 25 * U, n},    {0, 256, n},
+        {0, 6232, n}, {0, 125 * U, 151 * U, n}, {0, U, 2 * U, n}, {0, 0, n}};
     for (const std::vector<size_t>& cuts : splits) {
       std::string where = "cuts";
       for (size_t c : cuts) where += " " + std::to_string(c);
