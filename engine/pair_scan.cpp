@@ -6,6 +6,8 @@
 
 #include "engine/target_clones.h"
 
+#include <algorithm>
+
 namespace hopper {
 
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owner,
@@ -20,6 +22,34 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owne
     sel[t] = k;
     sel_ds[t] = ds[k];
     t += !(dx * dx + dy * dy >= r * r);
+  }
+  for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
+  return t;
+}
+
+size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owner,
+                            const uint32_t* __restrict col, const double* __restrict x,
+                            const double* __restrict y, const double* __restrict R,
+                            double* __restrict ds, uint32_t* __restrict sel,
+                            double* __restrict sel_ds) {
+  // 64 entries tested into the bits of a word, with no store whose place
+  // waits on a test, then the touching ones taken from its set bits
+  size_t t = 0;
+  for (size_t q0 = 0; q0 < n; q0 += 64) {
+    const size_t m = std::min<size_t>(64, n - q0);
+    const size_t kq = k0 + q0;
+    uint64_t bits = 0;
+    for (size_t q = 0; q < m; ++q) {
+      const uint32_t i = owner[kq + q], j = col[kq + q];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[kq + q];
+      bits |= static_cast<uint64_t>(!(dx * dx + dy * dy >= r * r)) << q;
+    }
+    for (; bits != 0; bits &= bits - 1) {
+      const size_t k = kq + static_cast<size_t>(__builtin_ctzll(bits));
+      sel[t] = static_cast<uint32_t>(k);
+      sel_ds[t] = ds[k];
+      ++t;
+    }
   }
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
@@ -91,7 +121,7 @@ size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, 
   if (g_avx512 && grains <= kScanVectorMaxGrains)
     return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 #endif
-  return scan_touching_scalar(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 }
 
 }  // namespace hopper

@@ -8,8 +8,11 @@
 // of all n entries (an entry apart gets the law's result at once: no force,
 // spring reset; the touching ones get theirs back from the law). On a
 // processor with AVX-512, in a list of up to kScanVectorMaxGrains grains,
-// the entries are tested eight at a time; the result is the same bits
-// either way.
+// the entries are tested eight at a time; elsewhere 64 are tested into the
+// bits of a word before the touching ones are taken from its set bits (a
+// loop that stores each entry as it tests it, at a place that waits on the
+// tests before, ran at half the speed on an AVX2 processor,
+// docs/performance.md). The result is the same bits on every path.
 #pragma once
 
 #include <cstddef>
@@ -20,7 +23,7 @@ namespace hopper {
 // The vector path pays while the grains' arrays and the list stay in the
 // caches; past some 100,000 grains, where they come from memory, the scalar
 // loop was faster on the machine measured (docs/performance.md), and
-// scan_touching() takes it for lists of more grains than this.
+// scan_touching() takes the words of 64 for lists of more grains than this.
 constexpr size_t kScanVectorMaxGrains = 100000;
 
 // Returns how many entries touch; `grains` is the number of grains of the
@@ -31,7 +34,8 @@ size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, 
                      const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
                      double* sel_ds);
 
-// the same, one entry at a time (the reference the tests compare with)
+// the same, one entry at a time, each stored as it is tested (the
+// reference the tests compare with)
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                             const double* x, const double* y, const double* R, double* ds,
                             uint32_t* sel, double* sel_ds);

@@ -457,14 +457,36 @@ void Simulation::find_cross(int t, size_t b, size_t e) {
   CrossEntries& c = cross_[static_cast<size_t>(t)];
   for (auto* v : {&c.k, &c.same_k}) v->clear();
   for (auto* v : {&c.ds, &c.same_ds}) v->clear();
-  const uint32_t* owner = nl_.owner.data();
-  const uint32_t* col = nl_.col.data();
-  const double* ds = nl_.ds.data();
-  for (uint32_t k = 0, k_end = nl_.row[b]; k < k_end; ++k)
-    if (col[k] >= b && col[k] < e) {
-      const bool same = NeighborList::same_block(owner[k], col[k]);
-      (same ? c.same_k : c.k).push_back(k);
-      (same ? c.same_ds : c.ds).push_back(ds[k]);
+  if (b >= e) return;
+  const NeighborList& L = nl_;
+  const uint32_t* owner = L.owner.data();
+  const uint32_t* col = L.col.data();
+  const uint32_t* trow = L.trow.data();
+  const uint32_t* tk = L.tk.data();
+  const uint32_t* first_row = L.first_row.data();
+  const double* ds = L.ds.data();
+  constexpr size_t kB = NeighborList::kBlock;
+  // across blocks: the columns of [b, e) whose first entries are of rows
+  // before b, in the blocks that have such columns (a column's entries in
+  // the transposed index are in entry order, those of rows before b
+  // first): each partner's entries in entry order, as the force phase
+  // adds them
+  for (size_t blk = b / kB; blk * kB < e; ++blk) {
+    if (L.block_first_row[blk] >= b) continue;
+    for (size_t j = std::max(b, blk * kB), j_end = std::min(e, (blk + 1) * kB); j < j_end; ++j) {
+      if (first_row[j] >= b) continue;
+      for (uint32_t q = trow[j]; q < trow[j + 1] && owner[tk[q]] < b; ++q) {
+        c.k.push_back(tk[q]);
+        c.ds.push_back(ds[tk[q]]);
+      }
+    }
+  }
+  // within the cut's block: the rows of its grains before b
+  const size_t b0 = b / kB * kB;
+  for (uint32_t k = L.row[b0], k_end = L.row[b]; k < k_end; ++k)
+    if (col[k] >= b && col[k] < e && NeighborList::same_block(owner[k], col[k])) {
+      c.same_k.push_back(k);
+      c.same_ds.push_back(ds[k]);
     }
 }
 

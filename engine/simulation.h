@@ -242,13 +242,13 @@ class Simulation {
   // a team's batch, thread t of [b, e): the forces of the grains [b, e)
   // from the state s, the pairs of the rows before b with them first
   void compute_forces_cross(int t, size_t b, size_t e, const StateView& s);
-  // the list's entries of the rows before b whose partner is in [b, e), in
-  // entry order, and their springs now, into cross_[t]
+  // the list's entries of the rows before b whose partner is in [b, e),
+  // each partner's in entry order, and their springs now, into cross_[t]
   void find_cross(int t, size_t b, size_t e);
   // their forces on the partners, from the state s, into the partners'
-  // column sums, in entry order: the same operations, the same springs
-  // (kept in cross_[t], as the rows' thread keeps them in the list), as
-  // the rows' thread
+  // column sums, each partner's in entry order: the same operations, the
+  // same springs (kept in cross_[t], as the rows' thread keeps them in the
+  // list), as the rows' thread
   // (kSame: those whose rows share the partner's block, which precede
   // the cut there, into the partner's own sums, after its wall forces)
   template <bool kRotation, bool kSame>

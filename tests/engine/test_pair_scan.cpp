@@ -100,11 +100,12 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
     ASSERT_GT(E.owner.size(), 300u);
     for (const bool scalar : {true, false}) {
       // chunks of every length mod 8 (0 to 17, and a force phase's 256),
-      // from every offset mod 8
+      // about the words of 64 entries (63 to 65, 129), from every offset
+      // mod 8
       for (size_t k0 = 0; k0 < 8; ++k0) {
         for (size_t n = 0; n <= 17; ++n)
           if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, scalar);
-        expect_scan_matches(E, k0, 256, scalar);
+        for (size_t n : {63, 64, 65, 129, 256}) expect_scan_matches(E, k0, n, scalar);
       }
       expect_scan_matches(E, 0, E.owner.size(), scalar);
     }
