@@ -11,7 +11,7 @@
 // the entries are tested eight at a time; elsewhere 64 are tested into the
 // bits of a word before the touching ones are taken from its set bits (a
 // loop that stores each entry as it tests it, at a place that waits on the
-// tests before, ran at half the speed on an AVX2 processor,
+// tests before, ran at less than half the speed on an AVX2 processor,
 // docs/performance.md). The result is the same bits on every path.
 #pragma once
 

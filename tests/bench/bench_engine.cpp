@@ -122,7 +122,8 @@ namespace {
 
 // The force phase's scan of the listed pairs for the touching ones
 // (engine/pair_scan.h), the scalar loop (arg 0) against the path the
-// processor takes (arg 1; the same loop where it has no AVX-512): 1500
+// processor takes (arg 1: eight entries at a time on AVX-512, else the
+// tests of 64 entries into a word before any is taken): 1500
 // grains packed in rows of 40, slightly apart or pressed together at
 // random, each row grain's partners within 1.15 diameters listed in slot
 // order, as a settled pile's list; the list scanned in chunks of 256
@@ -176,7 +177,9 @@ void BM_PairScan(benchmark::State& state) {
   state.counters["entries_a_grain"] = static_cast<double>(n) / kGrains;
   state.counters["touching"] =
       static_cast<double>(touching) / static_cast<double>(n * state.iterations());
-  state.SetLabel(scalar ? "scalar" : hopper::scan_touching_vectorised() ? "AVX-512" : "scalar");
+  state.SetLabel(scalar                               ? "scalar"
+                 : hopper::scan_touching_vectorised() ? "AVX-512"
+                                                      : "64 a word");
 }
 
 }  // namespace
