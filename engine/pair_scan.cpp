@@ -27,6 +27,7 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owne
   return t;
 }
 
+namespace {
 size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
@@ -54,6 +55,7 @@ size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owne
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
 }
+}  // namespace
 
 #if defined(__x86_64__) && !defined(HOPPER_NO_CLONES)
 #define HOPPER_SCAN_AVX512 1
