@@ -380,7 +380,6 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
     frames = std::make_unique<FrameFile>(out_path("density_frames.bin"), meas);
     meas.on_frame([&frames](const Measurements& m) { frames->add(m); });
   }
-  sim.add_observer([&meas](const Simulation& s) { meas.observe(s); });
   // a resumed run goes on to the same end as the run it continues
   const int64_t steps =
       static_cast<int64_t>(std::llround(o.duration_s / e.run.dt_s)) - start_step;
@@ -398,9 +397,17 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
   double grain_steps = 0;
   RunResult r;
   int64_t frames_seen = 0;
-  for (int64_t s = 0; s < steps; ++s) {
-    grain_steps += static_cast<double>(sim.in_hopper());
-    sim.step();
+  for (int64_t s = 0; s < steps;) {
+    // in_hopper() is the same at the start of every step of a batch
+    const double grains = static_cast<double>(sim.in_hopper());
+    // every step observed, in batches up to each frame's close
+    // (Measurements::advance), and each checkpoint's step
+    int64_t room = steps - s;
+    if (ck_every > 0) room = std::min(room, ck_every - sim.steps() % ck_every);
+    const int64_t done = meas.advance(sim, room);
+    grain_steps += grains * static_cast<double>(done);
+    const int64_t s0 = s;
+    s += done;
     meas.clear_jam(sim);
     if (ck_every > 0 && sim.steps() % ck_every == 0)
       write_file_atomic(out_path(kCheckpointFileName), checkpoint_bytes(sim, run_note(o)));
@@ -411,12 +418,12 @@ RunResult run_simulation(const Params& p, const RunOptions& o) {
         break;
       }
     }
-    if (o.progress && (s & 255) == 0) {
+    if (o.progress && ((s0 >> 8) != (s >> 8) || s == steps)) {
       auto now = std::chrono::steady_clock::now();
-      if (now - last_print > std::chrono::milliseconds(250) || s + 1 == steps) {
+      if (now - last_print > std::chrono::milliseconds(250) || s == steps) {
         last_print = now;
         double el = std::chrono::duration<double>(now - t0).count();
-        double frac = static_cast<double>(s + 1) / static_cast<double>(steps);
+        double frac = static_cast<double>(s) / static_cast<double>(steps);
         double eta = frac > 0 ? el / frac - el : 0;
         std::fprintf(stderr, "\r  %5.1f%%  t = %.4f s  in hopper %lld  out %lld  %s  %.3g grain-steps/s  ETA %s   ",
                      100 * frac, sim.time_s(), static_cast<long long>(sim.in_hopper()),

@@ -50,14 +50,18 @@ MovieResult make_movie(const MovieJob& job) {
   std::unique_ptr<Measurements> meas;
   if (need_measures) {
     meas = std::make_unique<Measurements>(job.params);
-    Measurements* m = meas.get();
-    sim.add_observer([m](const Simulation& s) { m->observe(s); });
   }
+  // every step observed where the measurements are drawn
+  // (Measurements::advance: in batches up to each frame's close)
+  const auto run = [&sim, &meas](int64_t steps) {
+    if (!meas) return sim.run(steps);
+    while (steps > 0) steps -= meas->advance(sim, steps);
+  };
   FrameComposer composer(canvas, job.style);
   PanelData pd;
   RenderProgress progress(frames, (frames - 1) * steps_per_frame * dt, job.terminal,
                           !job.progress);
-  sim.run(skip_steps);
+  run(skip_steps);
 
   auto t_start = Clock::now();
   double sim_ms = 0, render_ms = 0, wait_ms = 0;
@@ -68,7 +72,7 @@ MovieResult make_movie(const MovieJob& job) {
     }
     if (k > 0) {
       auto t0 = Clock::now();
-      sim.run(steps_per_frame);
+      run(steps_per_frame);
       sim_ms += ms_since(t0);
     }
     auto t1 = Clock::now();

@@ -67,8 +67,6 @@ void simulate(RunOutput& r, double seconds, int threads, const std::vector<int64
   r.sim = std::make_unique<Simulation>(r.params);
   r.meas = std::make_unique<Measurements>(r.params);
   r.meas->keep_full_spacetime(r.spec.keep_spacetime);
-  Measurements* m = r.meas.get();
-  r.sim->add_observer([m](const Simulation& s) { m->observe(s); });
   const int64_t steps = std::max<int64_t>(1, std::llround(seconds / r.params.run.dt_s));
   int64_t last = steps;
   for (int64_t k : marks) last = std::max(last, k);
@@ -85,7 +83,8 @@ void simulate(RunOutput& r, double seconds, int threads, const std::vector<int64
     int64_t to = last;
     if (next_mark < marks.size()) to = std::min(to, marks[next_mark]);
     to = std::min(to, r.sim->steps() + chunk);
-    r.sim->run(to - r.sim->steps());
+    // every step observed (in batches up to each frame's close)
+    while (r.sim->steps() < to) r.meas->advance(*r.sim, to - r.sim->steps());
     progress.update(r.sim->steps(), r.sim->time_s());
   }
   while (!interrupted && next_mark < marks.size()) at_step(marks[next_mark++]);

@@ -91,25 +91,37 @@ uint32_t locate(const double* __restrict__ x, const double* __restrict__ y, size
 
 }  // namespace
 
-bool DensityBoxes::add_sample(const double* x, const double* y, size_t n) {
+uint32_t DensityBoxes::count_into(uint32_t* acc, const double* x, const double* y,
+                                  size_t n) const {
   // in chunks whose boxes stay in the L1 cache between the two loops (a
   // large hopper's boxes of every centre at once would go out to memory and
   // back)
   constexpr size_t kChunk = 512;
   alignas(64) int32_t idx[kChunk];
-  uint32_t* acc = acc_.data();
+  uint32_t in_probe = 0;
   for (size_t b = 0; b < n; b += kChunk) {
     const size_t m = std::min(kChunk, n - b);
-    probe_acc_ += locate(x + b, y + b, m, idx, grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
-                         grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
-                         probe_y_ - 0.5 * grid_.box_cm);
+    in_probe += locate(x + b, y + b, m, idx, grid_.x0_cm, grid_.y0_cm, inv_box_, grid_.cols,
+                       grid_.rows, static_cast<int32_t>(grid_.cells()), grid_.axis_col,
+                       probe_y_ - 0.5 * grid_.box_cm);
     for (size_t i = 0; i < m; ++i) ++acc[idx[i]];
   }
+  return in_probe;
+}
+
+bool DensityBoxes::add_sample(const double* x, const double* y, size_t n) {
+  probe_acc_ += count_into(acc_.data(), x, y, n);
   if (++in_frame_ < spf_) return false;
 
-  // close the frame
+  // close the frame (with the parts' counts)
+  const size_t cells = grid_.cells();
+  for (std::vector<uint32_t>& part : parts_) {
+    for (size_t k = 0; k < cells; ++k) acc_[k] += part[k];
+    probe_acc_ += part[cells + 1];
+    std::fill(part.begin(), part.end(), 0u);
+  }
   const float inv = 1.0f / static_cast<float>(spf_);
-  frame_.resize(grid_.cells());
+  frame_.resize(cells);
   for (size_t k = 0; k < frame_.size(); ++k) frame_[k] = static_cast<float>(acc_[k]) * inv;
   std::fill(acc_.begin(), acc_.end(), 0u);
   probe_frame_ = static_cast<double>(probe_acc_) / spf_;
@@ -121,8 +133,36 @@ bool DensityBoxes::add_sample(const double* x, const double* y, size_t n) {
   return true;
 }
 
+void DensityBoxes::set_parts(int parts) {
+  if (parts < 1 || parts > 256)
+    throw std::invalid_argument("density boxes: " + std::to_string(parts) +
+                                " parts; allowed: 1 to 256");
+  if (static_cast<size_t>(parts) == parts_.size()) return;
+  // (a part's counts already added stay in the frame)
+  const size_t cells = grid_.cells();
+  for (std::vector<uint32_t>& part : parts_) {
+    for (size_t k = 0; k < cells; ++k) acc_[k] += part[k];
+    probe_acc_ += part[cells + 1];
+  }
+  parts_.assign(static_cast<size_t>(parts), std::vector<uint32_t>(cells + 2, 0u));
+}
+
+void DensityBoxes::add_part(int part, const double* x, const double* y, size_t n) {
+  std::vector<uint32_t>& acc = parts_.at(static_cast<size_t>(part));
+  acc[grid_.cells() + 1] += count_into(acc.data(), x, y, n);
+}
+
+void DensityBoxes::count_samples(int k) {
+  if (k < 0 || k > samples_before_close())
+    throw std::invalid_argument("density boxes: " + std::to_string(k) +
+                                " samples counted with " + std::to_string(samples_before_close()) +
+                                " before the frame's close; allowed: 0 to that");
+  in_frame_ += k;
+}
+
 void DensityBoxes::discard_partial() {
   std::fill(acc_.begin(), acc_.end(), 0u);
+  for (std::vector<uint32_t>& part : parts_) std::fill(part.begin(), part.end(), 0u);
   probe_acc_ = 0;
   in_frame_ = 0;
   probe_y_ = next_probe_y_;

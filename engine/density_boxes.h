@@ -48,6 +48,21 @@ class DensityBoxes {
 
   // counts the centres of one sample; true when it closed a frame
   bool add_sample(const double* x_cm, const double* y_cm, size_t n);
+  // One sample counted in parts, for a simulation whose threads each count
+  // their own grains (Simulation::run_batch): add_part() counts some of a
+  // sample's centres into part `part`'s counts (0 <= part < parts(); calls
+  // of different parts may run at once, on threads of their own), and
+  // count_samples(k) then counts the k samples so added as samples of the
+  // frame being built; it never closes a frame (k < samples_before_close()),
+  // the frame's last sample comes by add_sample(). The parts' counts join
+  // the frame's at its close, in integers: the same frame, whatever the
+  // split. set_parts() sizes the parts (0 at the start; refused with
+  // std::invalid_argument outside 1..256).
+  void set_parts(int parts);
+  int parts() const { return static_cast<int>(parts_.size()); }
+  void add_part(int part, const double* x_cm, const double* y_cm, size_t n);
+  void count_samples(int k);
+  int samples_before_close() const { return spf_ - 1 - in_frame_; }
 
   // the probe box: the box of the axis column whose centre is at height y
   // (not tied to the grid's rows); a move takes effect at the next frame so
@@ -76,7 +91,13 @@ class DensityBoxes {
   BoxGrid grid_;
   int spf_;
   double inv_box_;
+  // counts `n` centres into acc (its spare slot last: centres outside the
+  // grid), returns those in the probe
+  uint32_t count_into(uint32_t* acc, const double* x, const double* y, size_t n) const;
+
   std::vector<uint32_t> acc_;        // centres per box over the frame being built, + a spare slot
+  // add_part()'s counts, as acc_, and each part's probe count after them
+  std::vector<std::vector<uint32_t>> parts_;
   std::vector<float> frame_;
   uint32_t probe_acc_ = 0;
   int in_frame_ = 0;

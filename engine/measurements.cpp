@@ -155,6 +155,22 @@ void Measurements::observe(const Simulation& sim) {
   add_sample(s);
 }
 
+int64_t Measurements::advance(Simulation& sim, int64_t max_steps) {
+  if (max_steps <= 0) return 0;
+  const int64_t room = std::min<int64_t>(max_steps, samples_before_frame());
+  if (room < 2) {
+    sim.step();
+    observe(sim);
+    return 1;
+  }
+  if (boxes_.parts() != sim.threads()) set_sample_parts(sim.threads());
+  const Simulation::Sampler sample = [this](int part, const double* x, const double* y,
+                                            size_t n) { boxes_.add_part(part, x, y, n); };
+  const int64_t done = sim.run_batch(room, sample);
+  count_samples(static_cast<int>(done));
+  return done;
+}
+
 void Measurements::add_sample(const MeasureSample& s) {
   if (boxes_.add_sample(s.x, s.y, s.n)) finish_frame(s);
 }

@@ -76,6 +76,27 @@ class Measurements {
   // jam clearing) from the simulation's parameters
   void observe(const Simulation& sim);
   void add_sample(const MeasureSample& s);
+  // Steps observed in parts (Simulation::run_batch's sampler, several
+  // threads at once): sample_part() counts some of a step's centres, by
+  // part (0 <= part < the parts given to set_sample_parts()), and
+  // count_samples(k) then counts the k steps so sampled. Such steps must
+  // not close a frame (k <= samples_before_frame()): the step that closes
+  // it comes by observe(), which also reads the live settings. The frames
+  // are the same bits as observe() at every step gives.
+  void set_sample_parts(int parts) { boxes_.set_parts(parts); }
+  void sample_part(int part, const double* x_cm, const double* y_cm, size_t n) {
+    boxes_.add_part(part, x_cm, y_cm, n);
+  }
+  void count_samples(int k) { boxes_.count_samples(k); }
+  int samples_before_frame() const { return boxes_.samples_before_close(); }
+  // Steps `sim` up to max_steps steps (at least one, for max_steps > 0),
+  // each observed as observe() after it would: the steps before a frame's
+  // close in batches (Simulation::run_batch) whose threads sample their own
+  // grains, the step that closes it by observe(). The same bits, in the
+  // simulation and here, as step() and observe() one by one. Returns the
+  // steps taken; a caller's clear_jam() after each call is as after every
+  // step (the jam detector moves only when a frame closes).
+  int64_t advance(Simulation& sim, int64_t max_steps);
 
   // the kick, when a jam waits for it and measure.clear_jams is on; returns
   // the grains kicked (0: nothing to do)

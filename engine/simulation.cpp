@@ -1102,6 +1102,9 @@ void Simulation::batch_steps(int t, int T) {
     // the last step of the batch: grains below the outlet (the caller
     // removes them after it) or the batch's steps done
     const bool last = (outflow_enabled_ && all_below > 0) || s + 1 == max;
+    // (the centres after the step: its drift is done, and no grain leaves
+    // before its last; the last is sampled after the outflow, by run_batch)
+    if (batch_sampler_ && !last) (*batch_sampler_)(t, st[s & 1].x + b, st[s & 1].y + b, e - b);
     if (T == 1) {
       // one thread: the gather, kick and drift of each kFuseGrains grains
       // right after their forces, while their arrays are still in the
@@ -1184,12 +1187,29 @@ int64_t Simulation::batch_room(bool& team) const {
   return room;
 }
 
+int64_t Simulation::run_batch(int64_t max_steps, const Sampler& sample) {
+  batch_sampler_ = &sample;
+  try {
+    const int64_t done = run_batch(max_steps);
+    batch_sampler_ = nullptr;
+    return done;
+  } catch (...) {
+    batch_sampler_ = nullptr;
+    throw;
+  }
+}
+
+void Simulation::sample_all() const {
+  if (batch_sampler_) (*batch_sampler_)(0, g_.x.data(), g_.y.data(), g_.size());
+}
+
 int64_t Simulation::run_batch(int64_t max_steps) {
   if (max_steps <= 0) return 0;
   bool team = false;
   const int64_t room = std::min(max_steps, batch_room(team));
   if (room < 2) {
     step();
+    sample_all();
     return 1;
   }
   const int T = pool_->size();
@@ -1261,6 +1281,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   } else {
     handle_outflow();
   }
+  sample_all();
   if (probing) {
     const double dt = std::chrono::duration<double>(clock::now() - t0).count();
     (team ? probe_team_s_ : probe_alone_s_) += dt;

@@ -76,6 +76,19 @@ class Simulation {
   // from step to step in one wake, without the caller's join and wake in
   // between.
   int64_t run_batch(int64_t max_steps);
+  // The same, with the grains' centres sampled after every step it takes,
+  // as an observer would see them (the grains in the hopper, after the
+  // outflow): sample(part, x_cm, y_cm, n) is called once or more a step,
+  // with runs of the step's centres that together hold each grain once, in
+  // no set order. The batch's threads sample their own grains in the batch
+  // (part: the thread, 0 <= part < threads()), so that calls of different
+  // parts run at once and calls of one part in step order, never at once;
+  // a step's sampling ends before the next step's of that part begins, and
+  // all of it before run_batch returns. It must not throw, nor touch the
+  // simulation. The results are the same bits as without it.
+  using Sampler = std::function<void(int part, const double* x_cm, const double* y_cm, size_t n)>;
+  int64_t run_batch(int64_t max_steps, const Sampler& sample);
+  int threads() const { return pool_->size(); }
   void run(int64_t steps) {
     while (steps > 0) steps -= run_batch(steps);
   }
@@ -277,6 +290,7 @@ class Simulation {
   // (half = ½Δt, s), the accelerations left in ax, ay (kFuseGrains)
   void forces_and_kick(double half);
   void handle_outflow();
+  void sample_all() const;   // every grain's centre to batch_sampler_, if any, as part 0
   bool reinsert(size_t slot);
   void remove_slots(const std::vector<uint32_t>& slots);
   void permute(const std::vector<uint32_t>& order);
@@ -347,6 +361,7 @@ class Simulation {
   alignas(64) std::vector<size_t> team_cuts_;
   bool team_timing_ = false;
   int64_t batch_max_ = 0;           // the steps the team's run_batch wake may take
+  const Sampler* batch_sampler_ = nullptr;   // run_batch's, while it runs
   // thread t's count of its drifts in the batch that took the bound, and
   // of those whose bound fell short (a cache line each)
   struct alignas(64) BoundCount {

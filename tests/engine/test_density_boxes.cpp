@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <random>
 #include <vector>
 
 #include "engine/density_boxes.h"
@@ -156,6 +157,89 @@ TEST(DensityBoxes, ProbeCountsItsBoxOnTheAxisAndMovesAtTheNextFrame) {
   boxes.add_sample(x2.data(), y2.data(), 1);
   EXPECT_DOUBLE_EQ(boxes.probe_count(), 0.5);
   EXPECT_DOUBLE_EQ(boxes.probe_frame_y_cm(), 0.75);
+}
+
+TEST(DensityBoxes, SamplesCountedInPartsGiveTheFramesOfWholeSamples) {
+  // random centres over the grid and around it, the probe's box among them;
+  // `whole` takes every sample at once, `parts` all but each frame's last
+  // split at random over three parts, in random order
+  BoxGrid g = BoxGrid::over_container(kWidth, kHeight, kBox);
+  constexpr int kSpf = 7;
+  DensityBoxes whole(g, kSpf), parts(g, kSpf);
+  whole.set_probe(0.5);
+  parts.set_probe(0.5);
+  parts.set_parts(3);
+  EXPECT_EQ(parts.parts(), 3);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(-0.8, 0.8), uy(-0.2, 1.2), near(-0.15, 0.15),
+      near_y(0.35, 0.65);
+  constexpr size_t kN = 700;
+  std::vector<double> x(kN), y(kN);
+  for (int frame = 0; frame < 5; ++frame) {
+    for (int s = 0; s < kSpf; ++s) {
+      for (size_t i = 0; i < kN; ++i) {
+        const bool probe = i % 5 == 0;
+        x[i] = probe ? near(rng) : ux(rng);
+        y[i] = probe ? near_y(rng) : uy(rng);
+      }
+      whole.add_sample(x.data(), y.data(), kN);
+      if (s + 1 < kSpf) {
+        // cuts at random, the runs given to random parts
+        size_t a = rng() % (kN + 1), b = rng() % (kN + 1);
+        if (a > b) std::swap(a, b);
+        const size_t cut[4] = {0, a, b, kN};
+        for (int r = 2; r >= 0; --r)
+          parts.add_part(static_cast<int>(rng() % 3), x.data() + cut[r], y.data() + cut[r],
+                         cut[r + 1] - cut[r]);
+        EXPECT_EQ(parts.samples_before_close(), kSpf - 1 - s);
+        parts.count_samples(1);
+      } else {
+        EXPECT_EQ(parts.samples_before_close(), 0);
+        EXPECT_TRUE(parts.add_sample(x.data(), y.data(), kN));
+      }
+    }
+    ASSERT_EQ(parts.frames(), frame + 1);
+    ASSERT_EQ(whole.frames(), frame + 1);
+    EXPECT_EQ(parts.frame(), whole.frame()) << "frame " << frame;
+    EXPECT_EQ(parts.probe_count(), whole.probe_count()) << "frame " << frame;
+    EXPECT_GT(whole.probe_count(), 10.0);
+  }
+  // several samples counted at once
+  for (int s = 0; s < kSpf - 1; ++s) {
+    for (size_t i = 0; i < kN; ++i) {
+      x[i] = ux(rng);
+      y[i] = uy(rng);
+    }
+    whole.add_sample(x.data(), y.data(), kN);
+    parts.add_part(s % 3, x.data(), y.data(), kN);
+  }
+  parts.count_samples(kSpf - 1);
+  whole.add_sample(x.data(), y.data(), kN);
+  parts.add_sample(x.data(), y.data(), kN);
+  EXPECT_EQ(parts.frame(), whole.frame());
+
+  // a part's counts of a frame dropped are dropped with it
+  parts.add_part(1, x.data(), y.data(), kN);
+  parts.discard_partial();
+  for (int s = 0; s < kSpf; ++s) parts.add_sample(x.data(), y.data(), 1);
+  const auto& f = parts.frame();
+  EXPECT_EQ(std::accumulate(f.begin(), f.end(), 0.0f), g.cell_of(x[0], y[0]) >= 0 ? 1.0f : 0.0f);
+}
+
+TEST(DensityBoxes, PartsRefuseWhatWouldCloseAFrameOrHasNoPart) {
+  BoxGrid g = BoxGrid::over_container(kWidth, kHeight, kBox);
+  DensityBoxes boxes(g, 4);
+  EXPECT_THROW(boxes.set_parts(0), std::invalid_argument);
+  EXPECT_THROW(boxes.set_parts(257), std::invalid_argument);
+  boxes.set_parts(2);
+  std::vector<double> x = {0.0}, y = {0.1};
+  EXPECT_THROW(boxes.add_part(2, x.data(), y.data(), 1), std::out_of_range);
+  EXPECT_THROW(boxes.count_samples(4), std::invalid_argument);   // would close the frame
+  EXPECT_THROW(boxes.count_samples(-1), std::invalid_argument);
+  boxes.count_samples(3);
+  EXPECT_EQ(boxes.samples_in_frame(), 3);
+  EXPECT_THROW(boxes.count_samples(1), std::invalid_argument);
+  EXPECT_EQ(boxes.frames(), 0);
 }
 
 TEST(DensityBoxes, RejectsBadSettings) {

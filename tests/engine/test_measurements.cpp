@@ -118,6 +118,119 @@ TEST(Measurements, SimulationFeedsOneSamplePerStep) {
   EXPECT_EQ(m.boxes().samples_in_frame(), 20);
 }
 
+// `steps` steps of `sim` into `m` as `hopper run` takes them: the steps
+// that close a frame observed one by one, those between in batches whose
+// threads sample their grains; returns the batches of more than one step,
+// and adds the grains sampled or observed to `sampled_grains`
+int64_t run_sampled(Simulation& sim, Measurements& m, int64_t steps, int64_t& sampled_grains) {
+  m.set_sample_parts(sim.threads());
+  std::vector<int64_t> per_part(static_cast<size_t>(sim.threads()), 0);
+  const Simulation::Sampler sample = [&](int part, const double* x, const double* y, size_t n) {
+    per_part.at(static_cast<size_t>(part)) += static_cast<int64_t>(n);
+    m.sample_part(part, x, y, n);
+  };
+  int64_t multi = 0;
+  for (int64_t s = 0; s < steps;) {
+    const int64_t room = std::min<int64_t>(steps - s, m.samples_before_frame());
+    int64_t done = 1;
+    if (room >= 2) {
+      done = sim.run_batch(room, sample);
+      EXPECT_LE(done, room);
+      m.count_samples(static_cast<int>(done));
+    } else {
+      sim.step();
+      m.observe(sim);
+      sampled_grains += sim.in_hopper();
+    }
+    multi += done > 1;
+    s += done;
+  }
+  for (size_t t = 0; t < per_part.size(); ++t) {
+    sampled_grains += per_part[t];
+    if (sim.threads() > 1) EXPECT_GT(per_part[t], 0) << "part " << t;
+  }
+  return multi;
+}
+
+TEST(Measurements, BatchesSampledByThreadGiveTheFramesOfObservedSteps) {
+  // a discharging hopper, from its fill until grains leave, with list
+  // builds: observe() after every step against run_sampled, alone and on a
+  // team of two
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    Params p;
+    p.particles.count = 600;
+    p.particles.seed = 11;
+    p.run.threads = threads;
+    p.measure.frame_steps = 50;
+    Simulation a(p), b(p);
+    a.set_adaptive_team(false);
+    b.set_adaptive_team(false);
+    Measurements ma(p), mb(p);
+    std::vector<std::vector<float>> fa, fb;
+    ma.on_frame([&fa](const Measurements& m) { fa.push_back(m.frame()); });
+    mb.on_frame([&fb](const Measurements& m) { fb.push_back(m.frame()); });
+    int64_t observed_grains = 0, sampled_grains = 0;
+    constexpr int64_t kSteps = 12000;   // grains leave from about step 9,500
+    for (int64_t k = 0; k < kSteps; ++k) {
+      a.step();
+      ma.observe(a);
+      observed_grains += a.in_hopper();
+    }
+    const int64_t builds = b.list_builds();
+    const int64_t multi = run_sampled(b, mb, kSteps, sampled_grains);
+    EXPECT_GT(multi, 100);
+    EXPECT_GT(b.list_builds() - builds, 10);
+    EXPECT_GT(b.removed(), 0);
+    EXPECT_EQ(a.state_hash(), b.state_hash());
+    // every grain of every step, sampled or observed, once
+    EXPECT_EQ(sampled_grains, observed_grains);
+    ASSERT_EQ(fa.size(), static_cast<size_t>(kSteps / 50));
+    ASSERT_EQ(fb.size(), fa.size());
+    for (size_t f = 0; f < fa.size(); ++f) ASSERT_EQ(fa[f], fb[f]) << "frame " << f;
+    EXPECT_EQ(ma.probe_series(), mb.probe_series());
+    EXPECT_EQ(ma.frame_times_s(), mb.frame_times_s());
+  }
+}
+
+TEST(Measurements, AdvanceObservesEveryStep) {
+  // advance() in calls of several sizes against step() and observe() one
+  // by one, on a team of two, through the start of the discharge
+  Params p;
+  p.particles.count = 600;
+  p.particles.seed = 11;
+  p.run.threads = 2;
+  p.measure.frame_steps = 40;
+  Simulation a(p), b(p);
+  Measurements ma(p), mb(p);
+  std::vector<std::vector<float>> fa, fb;
+  ma.on_frame([&fa](const Measurements& m) { fa.push_back(m.frame()); });
+  mb.on_frame([&fb](const Measurements& m) { fb.push_back(m.frame()); });
+  constexpr int64_t kSteps = 10400;
+  for (int64_t k = 0; k < kSteps; ++k) {
+    a.step();
+    ma.observe(a);
+  }
+  const int64_t sizes[] = {1, 3, 1000, 77, 2};
+  int64_t multi = 0;
+  EXPECT_EQ(mb.advance(b, 0), 0);
+  for (size_t c = 0; b.steps() < kSteps; ++c) {
+    const int64_t want = std::min(sizes[c % 5], kSteps - b.steps());
+    const int64_t done = mb.advance(b, want);
+    ASSERT_GE(done, 1);
+    ASSERT_LE(done, want);
+    multi += done > 1;
+  }
+  EXPECT_GT(multi, 50);
+  EXPECT_GT(b.removed(), 0);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+  ASSERT_EQ(fa.size(), static_cast<size_t>(kSteps / 40));
+  EXPECT_EQ(fa, fb);
+  EXPECT_EQ(ma.probe_series(), mb.probe_series());
+  EXPECT_EQ(ma.frame_times_s(), mb.frame_times_s());
+  EXPECT_EQ(ma.discharge().kinetic_energy_erg(), mb.discharge().kinetic_energy_erg());
+}
+
 TEST(Measurements, RefusesInconsistentSettings) {
   Params p = box_params();
   p.measure.window_start_s = 0.5;
