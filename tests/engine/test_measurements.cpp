@@ -193,7 +193,7 @@ TEST(Measurements, BatchesSampledByThreadGiveTheFramesOfObservedSteps) {
   }
 }
 
-TEST(Measurements, AdvanceObservesEveryStep) {
+TEST(Measurements, AdvanceObservesEveryStepOfItsBatches) {
   // advance() in calls of several sizes against step() and observe() one
   // by one, on a team of two, through the start of the discharge
   Params p;
