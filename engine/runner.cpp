@@ -437,18 +437,34 @@ void Runner::loop() {
     // the burst: up to the next event, the clock's limit, or the next snapshot
     const double publish_at = last_publish_wall_s_ + opt_.publish_interval_s;
     while (sim_->steps() < limit) {
-      sim_->step();
+      // in batches (every step observed: Measurements::advance), each of
+      // as many steps as the last one's pace fits before the snapshot
+      int64_t want = limit - sim_->steps();
+      const double c0 = wall_now_s();
+      want = step_wall_s_ > 0
+                 ? std::clamp<int64_t>(static_cast<int64_t>((publish_at - c0) / step_wall_s_), 1, want)
+                 : 1;
+      const int64_t in0 = sim_->in_hopper();
+      int64_t done = 0;
       if (meas_) {
-        meas_->observe(*sim_);
+        done = meas_->advance(*sim_, want);
         // measure.clear_jams: the run kicks a jam as soon as it is found
+        // (the detector moves only at a frame's close, a batch's last step)
         if (meas_->jam().wants_kick()) meas_->clear_jam(*sim_);
+      } else {
+        done = sim_->run_batch(want);
       }
-      ++total_steps_;
-      total_particle_steps_ += static_cast<double>(sim_->in_hopper());
-      steps_done_.fetch_add(1, std::memory_order_relaxed);
+      const double c1 = wall_now_s();
+      step_wall_s_ = (c1 - c0) / static_cast<double>(done);
+      total_steps_ += done;
+      // (the grains in the hopper after each step: those at the batch's
+      // start but after its last)
+      total_particle_steps_ += static_cast<double>(in0) * static_cast<double>(done - 1) +
+                               static_cast<double>(sim_->in_hopper());
+      steps_done_.fetch_add(done, std::memory_order_relaxed);
       dirty_ = true;
-      if (paused_ && single_steps_ > 0) --single_steps_;
-      if (wall_now_s() >= publish_at) break;
+      if (paused_ && single_steps_ > 0) single_steps_ -= std::min(single_steps_, done);
+      if (c1 >= publish_at) break;
       std::lock_guard<std::mutex> lock(mu_);
       if (stop_ || !asap_.empty()) break;
     }

@@ -203,6 +203,7 @@ class Runner {
   std::deque<Sample> samples_;
   int64_t total_steps_ = 0;        // over every epoch
   double total_particle_steps_ = 0;
+  double step_wall_s_ = 0;   // the last batch's wall time a step (0: none yet)
   double last_publish_wall_s_ = -1;
   bool dirty_ = true;              // something changed since the last publication
 
