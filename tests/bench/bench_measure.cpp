@@ -4,11 +4,13 @@
 // overhead below 10% of a step; `overhead_fraction` is measured directly,
 // as CPU time of the one thread that runs both. The on-demand figures
 // (spectrum, whole summary) are timed apart: a live panel asks for them at
-// its frame rate, not every step.
+// its frame rate, not every step. BM_ObservedSteps times whole observed
+// steps against unobserved ones, in turns.
 #include <benchmark/benchmark.h>
 
 #include <time.h>
 
+#include <chrono>
 #include <memory>
 #include <random>
 #include <vector>
@@ -57,6 +59,41 @@ void BM_MeasurementOverhead(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(m.frames());
 }
 
+void BM_ObservedSteps(benchmark::State& state) {
+  // the settled 1500-grain hopper as `hopper run` steps it (every step
+  // observed: Measurements::advance, batches up to each frame's close) and,
+  // in turns a frame's worth of steps each, as `hopper bench` does (batches,
+  // nothing observed), on 1 or 2 threads: the wall time of each, and the
+  // observed steps' over the others'
+  const int threads = static_cast<int>(state.range(0));
+  auto observed = hopper::make_settled_hopper(1500, threads);
+  auto plain = hopper::make_settled_hopper(1500, threads);
+  hopper::Measurements m(observed->params());
+  constexpr int64_t kFrame = 100;   // one density frame
+  double observed_s = 0, plain_s = 0, grains_observed = 0, grains_plain = 0;
+  using clock = std::chrono::steady_clock;
+  for (auto _ : state) {
+    const auto t0 = clock::now();
+    for (int64_t k = 0; k < kFrame;) {
+      const double in = static_cast<double>(observed->in_hopper());
+      const int64_t done = m.advance(*observed, kFrame - k);
+      m.clear_jam(*observed);
+      grains_observed += in * static_cast<double>(done);
+      k += done;
+    }
+    const auto t1 = clock::now();
+    grains_plain += hopper::run_counting(*plain, kFrame);
+    const auto t2 = clock::now();
+    observed_s += std::chrono::duration<double>(t1 - t0).count();
+    plain_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["observed_particle_steps_per_s"] = grains_observed / observed_s;
+  state.counters["plain_particle_steps_per_s"] = grains_plain / plain_s;
+  state.counters["observed_over_plain_time"] =
+      (observed_s / grains_observed) / (plain_s / grains_plain);
+  state.counters["frames"] = static_cast<double>(m.frames());
+}
+
 void BM_SpectrumOnDemand(benchmark::State& state) {
   // a probe series of 4 segments of 4096 frames, recomputed as a panel does
   std::mt19937_64 rng(1);
@@ -90,5 +127,7 @@ void BM_SummaryOnDemand(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_MeasurementOverhead)->Iterations(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObservedSteps)->Arg(1)->Arg(2)->Iterations(200)->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_SpectrumOnDemand)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SummaryOnDemand)->Unit(benchmark::kMillisecond);
