@@ -1159,7 +1159,7 @@ int64_t Simulation::batch_room(bool& team) const {
   team = T > 1 && n >= 2 * static_cast<size_t>(T);
   int64_t room = INT64_MAX;
   if (team && adaptive_team_) {
-    if (team_clock_ < 2 * kTeamProbe) {
+    if (team_clock_ < 2 * kTeamProbe && !probe_off_) {
       // probing: the rest of a turn, alone or on the team as the turn is
       // (its first step, untimed, step()'s), timed by run_batch
       if (team_clock_ % kTeamTurn == 0) return 0;
@@ -1217,7 +1217,8 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   // (a probe's turn, alone or on the team: timed, as step() times it)
   const int64_t clock0 = team_clock_;
   const bool probing =
-      adaptive_team_ && T > 1 && n >= 2 * static_cast<size_t>(T) && clock0 < 2 * kTeamProbe;
+      adaptive_team_ && T > 1 && n >= 2 * static_cast<size_t>(T) && clock0 < 2 * kTeamProbe &&
+      !probe_off_;
   using clock = std::chrono::steady_clock;
   const auto t0 = probing ? clock::now() : clock::time_point{};
   if (p_.contact.rotation) alpha_stale_ = true;
@@ -1264,11 +1265,11 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     drifts_bounded_short_ += batch_bounds_[static_cast<size_t>(u)].short_;
   }
   steps_ += done;
-  team_clock_ = (team_clock_ + done) % kTeamPeriod;
+  tick_team_clock(done);
   below_outlet_ = batch_below_;
   if (batch_expired_) {
     // the step whose drift expired the list, finished as step() does
-    team_clock_ = (team_clock_ + 1) % kTeamPeriod;
+    tick_team_clock(1);
     rebuild();
     if (team) {
       pool_->run(team_forces_);
@@ -1285,12 +1286,38 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   if (probing) {
     const double dt = std::chrono::duration<double>(clock::now() - t0).count();
     (team ? probe_team_s_ : probe_alone_s_) += dt;
-    if (clock0 + done >= 2 * kTeamProbe) {
-      team_pays_ = probe_team_s_ < probe_alone_s_;
-      probe_alone_s_ = probe_team_s_ = 0;
-    }
+    probe_verdict(clock0 + done, team);
   }
   return done;
+}
+
+void Simulation::set_team_give_up(double ratio) {
+  if (!(ratio >= 0))
+    throw std::invalid_argument("team give-up ratio " + std::to_string(ratio) +
+                                "; allowed: >= 0 (infinity: never)");
+  team_give_up_ = ratio;
+}
+
+void Simulation::probe_verdict(int64_t clock, bool team_turn) {
+  if (clock >= 2 * kTeamProbe) {
+    team_pays_ = probe_team_s_ < probe_alone_s_;
+    probe_alone_s_ = probe_team_s_ = 0;
+  } else if (team_turn && clock % kTeamTurn == 0 &&
+             probe_team_s_ > team_give_up_ * probe_alone_s_) {
+    // (as many timed steps each way: the turns alternate, alone first)
+    team_pays_ = false;
+    probe_alone_s_ = probe_team_s_ = 0;
+    probe_off_ = true;
+    ++probes_given_up_;
+  }
+}
+
+void Simulation::tick_team_clock(int64_t steps) {
+  team_clock_ += steps;
+  if (team_clock_ >= kTeamPeriod) {
+    team_clock_ %= kTeamPeriod;
+    probe_off_ = false;   // a new period, a new probe
+  }
 }
 
 void Simulation::step() {
@@ -1318,8 +1345,8 @@ void Simulation::step() {
   }
   // the team or alone (set_adaptive_team): probes at the start of a period
   const int64_t k = team_clock_;
-  team_clock_ = (team_clock_ + 1) % kTeamPeriod;
-  const bool probing = adaptive_team_ && T > 1 && k < 2 * kTeamProbe;
+  tick_team_clock(1);
+  const bool probing = adaptive_team_ && T > 1 && k < 2 * kTeamProbe && !probe_off_;
   const bool probe_team = (k / kTeamTurn) % 2 == 1;   // while probing: turns alone, then on the team
   team_now_ = T > 1 && n >= 2 * static_cast<size_t>(T) &&
               (!adaptive_team_ || (probing ? probe_team : team_pays_));
@@ -1366,10 +1393,7 @@ void Simulation::step() {
       const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       (probe_team ? probe_team_s_ : probe_alone_s_) += dt;
     }
-    if (k == 2 * kTeamProbe - 1) {
-      team_pays_ = probe_team_s_ < probe_alone_s_;
-      probe_alone_s_ = probe_team_s_ = 0;
-    }
+    probe_verdict(k + 1, probe_team);
   }
   below_outlet_ = below;   // grains below the removal line: handle_outflow() looks only then
 

@@ -134,6 +134,16 @@ class Simulation {
   // turn's steps after its first as one batch, timed as a whole. Results do
   // not depend on it. Off: the team runs every step.
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
+  // A probe gives up on the team as soon as a turn on it ends with the
+  // team's turns so far slower than `ratio` times the alone turns before
+  // them (a machine whose other vCPU is busy elsewhere can make a team step
+  // twenty times one alone): the rest of the period runs alone. Default
+  // kTeamGiveUp; infinity: never (every probe runs all its turns); refused
+  // with std::invalid_argument below 0 or NaN. probes_given_up() counts the
+  // probes so ended.
+  void set_team_give_up(double ratio);
+  int64_t probes_given_up() const { return probes_given_up_; }
+  static constexpr double kTeamGiveUp = 3.0;
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }
   // The team's split of the grains in step() (engine/team_split.h; a
@@ -398,6 +408,14 @@ class Simulation {
   bool team_balance_ = true;        // set_team_balance()
   int64_t balance_timed_ = 0;       // team steps timed in this balance period
   double probe_alone_s_ = 0, probe_team_s_ = 0;
+  double team_give_up_ = kTeamGiveUp;   // set_team_give_up()
+  int64_t probes_given_up_ = 0;
+  // the probe after its steps up to `clock` (team_clock_ then), the last
+  // of them alone or on the team: the verdict at its end, or the team given
+  // up at the end of a slow turn on it
+  void probe_verdict(int64_t clock, bool team_turn);
+  bool probe_off_ = false;   // this period's probe given up: its turns alone, untimed
+  void tick_team_clock(int64_t steps);   // team_clock_ on, a new period's probe on
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;
   std::vector<Observer> observers_;

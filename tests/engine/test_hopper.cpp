@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -194,6 +195,8 @@ TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   p.particles.count = 600;
   p.run.threads = 2;
   Simulation sim(p);
+  // (all its turns, however slow the team is on this machine)
+  sim.set_team_give_up(std::numeric_limits<double>::infinity());
   // in turns: kTeamTurn steps alone, kTeamTurn on the team, until each way
   // has had kTeamProbe steps
   int64_t on_team = 0;
@@ -219,6 +222,42 @@ TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   alone.set_adaptive_team(false);
   alone.step();
   EXPECT_FALSE(alone.team_in_use());
+}
+
+TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
+  // a give-up ratio of 0: every team turn is "too slow", so each probe ends
+  // after its first turn on the team and the rest of its period runs alone;
+  // the next period probes again. step() and run_batch alike, and the same
+  // bits as a team on every step
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  for (bool batches : {false, true}) {
+    SCOPED_TRACE(batches ? "run_batch" : "step");
+    Simulation sim(p), ref(p);
+    sim.set_team_give_up(0.0);
+    ref.set_adaptive_team(false);
+    const int64_t T = Simulation::kTeamTurn, P = Simulation::kTeamPeriod;
+    int64_t wrong = 0;
+    while (sim.steps() < P + 4 * T) {
+      const int64_t k = sim.steps() % P;
+      const int64_t done = batches ? sim.run_batch(P + 4 * T - sim.steps()) : (sim.step(), 1);
+      // (a batch runs alone or on the team throughout)
+      const bool want = k >= T && k < 2 * T;
+      wrong += sim.team_in_use() != want;
+      if (sim.team_in_use() != want && wrong < 5)
+        ADD_FAILURE() << "step " << sim.steps() << ": on the team " << sim.team_in_use();
+      if (batches) ASSERT_LE(k + done, k < 2 * T ? (k / T + 1) * T : P) << "step " << k;
+    }
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(sim.probes_given_up(), 2);
+    ref.run(sim.steps());
+    EXPECT_EQ(sim.state_hash(), ref.state_hash());
+  }
+  Simulation sim(p);
+  EXPECT_THROW(sim.set_team_give_up(-1.0), std::invalid_argument);
+  EXPECT_THROW(sim.set_team_give_up(std::nan("")), std::invalid_argument);
+  EXPECT_EQ(sim.probes_given_up(), 0);
 }
 
 namespace {
@@ -374,6 +413,7 @@ TEST(Batch, TheProbesTurnsRunAsBatches) {
   // is, never past the turn's end
   const Params p = batch_params(2, false);
   Simulation sim(p);
+  sim.set_team_give_up(std::numeric_limits<double>::infinity());
   int64_t multi = 0;
   while (sim.steps() < 2 * Simulation::kTeamProbe) {
     const int64_t k = sim.steps() % Simulation::kTeamPeriod, into = k % Simulation::kTeamTurn;
