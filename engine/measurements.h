@@ -95,7 +95,9 @@ class Measurements {
   // grains, the step that closes it by observe(). The same bits, in the
   // simulation and here, as step() and observe() one by one. Returns the
   // steps taken; a caller's clear_jam() after each call is as after every
-  // step (the jam detector moves only when a frame closes).
+  // step (the jam detector moves only when a frame closes). Not for a
+  // simulation with an observer that feeds this same Measurements (its
+  // steps would count twice).
   int64_t advance(Simulation& sim, int64_t max_steps);
 
   // the kick, when a jam waits for it and measure.clear_jams is on; returns
