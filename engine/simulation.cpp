@@ -1219,8 +1219,10 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   const bool probing =
       adaptive_team_ && T > 1 && n >= 2 * static_cast<size_t>(T) && clock0 < 2 * kTeamProbe &&
       !probe_off_;
-  using clock = std::chrono::steady_clock;
-  const auto t0 = probing ? clock::now() : clock::time_point{};
+  // (a batch on the team that the last probe chose: timed, against the
+  // probe's steps alone)
+  const bool watched = !probing && team && adaptive_team_ && team_alone_step_s_ > 0;
+  const double t0 = probing || watched ? probe_now() : 0.0;
   if (p_.contact.rotation) alpha_stale_ = true;
   team_now_ = team;
   if (batch_bounds_.size() != static_cast<size_t>(T)) batch_bounds_.assign(static_cast<size_t>(T), {});
@@ -1284,11 +1286,26 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   }
   sample_all();
   if (probing) {
-    const double dt = std::chrono::duration<double>(clock::now() - t0).count();
+    const double dt = probe_now() - t0;
     (team ? probe_team_s_ : probe_alone_s_) += dt;
+    (team ? probe_team_n_ : probe_alone_n_) += done;
     probe_verdict(clock0 + done, team);
+  } else if (watched && done >= kTeamTurn &&
+             probe_now() - t0 > team_give_up_ * team_alone_step_s_ * static_cast<double>(done)) {
+    // the team slowed down since the probe: alone to the period's end
+    team_pays_ = false;
+    ++teams_given_up_;
   }
   return done;
+}
+
+double Simulation::probe_now() const {
+  if (probe_clock_) return probe_clock_();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void Simulation::set_probe_clock(std::function<double()> seconds) {
+  probe_clock_ = std::move(seconds);
 }
 
 void Simulation::set_team_give_up(double ratio) {
@@ -1301,15 +1318,18 @@ void Simulation::set_team_give_up(double ratio) {
 void Simulation::probe_verdict(int64_t clock, bool team_turn) {
   if (clock >= 2 * kTeamProbe) {
     team_pays_ = probe_team_s_ < probe_alone_s_;
-    probe_alone_s_ = probe_team_s_ = 0;
+    team_alone_step_s_ = probe_alone_n_ > 0 ? probe_alone_s_ / static_cast<double>(probe_alone_n_) : 0;
   } else if (team_turn && clock % kTeamTurn == 0 &&
              probe_team_s_ > team_give_up_ * probe_alone_s_) {
     // (as many timed steps each way: the turns alternate, alone first)
     team_pays_ = false;
-    probe_alone_s_ = probe_team_s_ = 0;
     probe_off_ = true;
-    ++probes_given_up_;
+    ++teams_given_up_;
+  } else {
+    return;
   }
+  probe_alone_s_ = probe_team_s_ = 0;
+  probe_alone_n_ = probe_team_n_ = 0;
 }
 
 void Simulation::tick_team_clock(int64_t steps) {
@@ -1353,7 +1373,7 @@ void Simulation::step() {
   // (the first step of a turn is not timed: it wakes the team, or finds
   // the grains' data in the other cores' caches)
   const bool timed = probing && k % kTeamTurn != 0;
-  const auto t0 = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  const double t0 = timed ? probe_now() : 0.0;
   // alone, the team's other threads sleep rather than spin for the next
   // run: a spinning thread takes from this one where the machine runs two
   // threads on one core
@@ -1388,17 +1408,17 @@ void Simulation::step() {
     for (DriftSlot& d : drift_) d.busy_s = 0;
     balance_timed_ = 0;
   }
-  if (probing) {
-    if (timed) {
-      const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      (probe_team ? probe_team_s_ : probe_alone_s_) += dt;
-    }
-    probe_verdict(k + 1, probe_team);
-  }
   below_outlet_ = below;   // grains below the removal line: handle_outflow() looks only then
 
   handle_outflow();
   ++steps_;
+  if (probing) {
+    if (timed) {
+      (probe_team ? probe_team_s_ : probe_alone_s_) += probe_now() - t0;
+      ++(probe_team ? probe_team_n_ : probe_alone_n_);
+    }
+    probe_verdict(k + 1, probe_team);
+  }
   for (auto& o : observers_) o(*this);
 }
 

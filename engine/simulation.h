@@ -137,13 +137,20 @@ class Simulation {
   // A probe gives up on the team as soon as a turn on it ends with the
   // team's turns so far slower than `ratio` times the alone turns before
   // them (a machine whose other vCPU is busy elsewhere can make a team step
-  // twenty times one alone): the rest of the period runs alone. Default
+  // twenty times one alone): the rest of the period runs alone. So does a
+  // period on the team once a batch of it (run_batch, kTeamTurn steps or
+  // more) takes more than `ratio` times the probe's steps alone. Default
   // kTeamGiveUp; infinity: never (every probe runs all its turns); refused
-  // with std::invalid_argument below 0 or NaN. probes_given_up() counts the
-  // probes so ended.
+  // with std::invalid_argument below 0 or NaN. teams_given_up() counts the
+  // probes and periods so ended.
   void set_team_give_up(double ratio);
-  int64_t probes_given_up() const { return probes_given_up_; }
+  int64_t teams_given_up() const { return teams_given_up_; }
   static constexpr double kTeamGiveUp = 3.0;
+  // The clock, s, that the probe and the watch of the team read (empty:
+  // the steady clock), for tests that make the team look slow or fast; the
+  // probe reads it before and after each step or batch it times, after the
+  // step count has moved on.
+  void set_probe_clock(std::function<double()> seconds);
   // whether the last step ran on the team
   bool team_in_use() const { return team_now_; }
   // The team's split of the grains in step() (engine/team_split.h; a
@@ -409,7 +416,11 @@ class Simulation {
   int64_t balance_timed_ = 0;       // team steps timed in this balance period
   double probe_alone_s_ = 0, probe_team_s_ = 0;
   double team_give_up_ = kTeamGiveUp;   // set_team_give_up()
-  int64_t probes_given_up_ = 0;
+  int64_t teams_given_up_ = 0;
+  int64_t probe_alone_n_ = 0, probe_team_n_ = 0;   // the steps timed in each
+  double team_alone_step_s_ = 0;   // the last whole probe's time a step alone (0: none)
+  std::function<double()> probe_clock_;   // set_probe_clock()
+  double probe_now() const;
   // the probe after its steps up to `clock` (team_clock_ then), the last
   // of them alone or on the team: the verdict at its end, or the team given
   // up at the end of a slow turn on it

@@ -224,11 +224,62 @@ TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   EXPECT_FALSE(alone.team_in_use());
 }
 
+TEST(Determinism, APeriodOnTheTeamEndsWhenTheTeamSlowsDown) {
+  // the probe's clock a test's: each step costs `alone` s alone and `team`
+  // s on the team. The probe finds the team twice as fast; then the team
+  // slows to five times a step alone, and the first batch of kTeamTurn
+  // steps or more on it ends the period's team; the next period probes
+  // again
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  Simulation sim(p);
+  double t = 0, team = 1.0;
+  const double alone = 2.0;
+  int64_t last = 0;
+  sim.set_probe_clock([&] {
+    t += static_cast<double>(sim.steps() - last) * (sim.team_in_use() ? team : alone);
+    last = sim.steps();
+    return t;
+  });
+  const int64_t P = Simulation::kTeamPeriod, T = Simulation::kTeamTurn;
+  while (sim.steps() < 2 * Simulation::kTeamProbe) sim.run_batch(1000);
+  ASSERT_EQ(sim.steps(), 2 * Simulation::kTeamProbe);
+  int64_t on_team = 0;
+  for (int k = 0; k < 5; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
+  EXPECT_GT(on_team, 0);   // the probe's verdict: the team
+  EXPECT_EQ(sim.teams_given_up(), 0);
+  team = 10.0;
+  int64_t after = 0, long_batches = 0;
+  while (sim.steps() < P) {
+    const bool given_up = sim.teams_given_up() > 0;
+    const int64_t done = sim.run_batch(P - sim.steps());
+    if (given_up) {
+      EXPECT_FALSE(sim.team_in_use()) << "step " << sim.steps();
+      after += done;
+    } else {
+      long_batches += done >= T;
+    }
+  }
+  EXPECT_EQ(sim.teams_given_up(), 1);
+  EXPECT_EQ(long_batches, 1);   // the first long batch on the slow team was the last
+  EXPECT_GT(after, 0);
+  // the next period's probe: alone, then on the team
+  int64_t probed_team = 0;
+  while (sim.steps() < P + 2 * T) {
+    const int64_t k = sim.steps() - P;
+    sim.run_batch(P + 2 * T - sim.steps());
+    if (k >= T) probed_team += sim.team_in_use();
+    else EXPECT_FALSE(sim.team_in_use());
+  }
+  EXPECT_GT(probed_team, 0);
+}
+
 TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
   // a give-up ratio of 0: every team turn is "too slow", so each probe ends
   // after its first turn on the team and the rest of its period runs alone;
-  // the next period probes again. step() and run_batch alike, and the same
-  // bits as a team on every step
+  // the next period probes again (by the batches). step() and run_batch
+  // alike, and the same bits as a team on every step
   Params p;
   p.particles.count = 600;
   p.run.threads = 2;
@@ -238,10 +289,13 @@ TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
     sim.set_team_give_up(0.0);
     ref.set_adaptive_team(false);
     const int64_t T = Simulation::kTeamTurn, P = Simulation::kTeamPeriod;
+    // (step() by step() through the first probe only; the batches on
+    // into the next period's)
+    const int64_t end = batches ? P + 4 * T : 6 * T;
     int64_t wrong = 0;
-    while (sim.steps() < P + 4 * T) {
+    while (sim.steps() < end) {
       const int64_t k = sim.steps() % P;
-      const int64_t done = batches ? sim.run_batch(P + 4 * T - sim.steps()) : (sim.step(), 1);
+      const int64_t done = batches ? sim.run_batch(end - sim.steps()) : (sim.step(), 1);
       // (a batch runs alone or on the team throughout)
       const bool want = k >= T && k < 2 * T;
       wrong += sim.team_in_use() != want;
@@ -250,14 +304,14 @@ TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
       if (batches) ASSERT_LE(k + done, k < 2 * T ? (k / T + 1) * T : P) << "step " << k;
     }
     EXPECT_EQ(wrong, 0);
-    EXPECT_EQ(sim.probes_given_up(), 2);
+    EXPECT_EQ(sim.teams_given_up(), batches ? 2 : 1);
     ref.run(sim.steps());
     EXPECT_EQ(sim.state_hash(), ref.state_hash());
   }
   Simulation sim(p);
   EXPECT_THROW(sim.set_team_give_up(-1.0), std::invalid_argument);
   EXPECT_THROW(sim.set_team_give_up(std::nan("")), std::invalid_argument);
-  EXPECT_EQ(sim.probes_given_up(), 0);
+  EXPECT_EQ(sim.teams_given_up(), 0);
 }
 
 namespace {
