@@ -1,5 +1,5 @@
 # The desktop window as a user runs it. gui_tests start `hopper` under a
-# virtual X display (xvfb-run, Debian's xvfb) with a script of timed
+# virtual X display (Xvfb, Debian's xvfb) with a script of timed
 # commands and check what it leaves behind (a screenshot, a movie, a report,
 # the settings); window_cli_tests need no display (what `hopper` says
 # without one, and bad input refused before any window opens), nor do
@@ -16,14 +16,14 @@ add_executable(gui_parts_tests test_gui_parts.cpp)
 target_link_libraries(gui_parts_tests PRIVATE hopper_gui GTest::gtest GTest::gtest_main)
 gtest_discover_tests(gui_parts_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "app")
 
-find_program(HOPPER_XVFB_RUN xvfb-run)
-if(HOPPER_XVFB_RUN)
+find_program(HOPPER_XVFB Xvfb)
+if(HOPPER_XVFB)
   add_executable(gui_tests test_gui.cpp)
   target_link_libraries(gui_tests PRIVATE GTest::gtest GTest::gtest_main PkgConfig::HOPPER_GUI_TEST_STB)
   target_compile_definitions(gui_tests PRIVATE HOPPER_EXE="$<TARGET_FILE:hopper>"
-                             HOPPER_XVFB_RUN="${HOPPER_XVFB_RUN}")
+                             HOPPER_XVFB="${HOPPER_XVFB}")
   add_dependencies(gui_tests hopper)
   gtest_discover_tests(gui_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gui" TIMEOUT 300)
 else()
-  message(STATUS "xvfb-run not found (Debian package xvfb): the window tests are not built")
+  message(STATUS "Xvfb not found (Debian package xvfb): the window tests are not built")
 endif()

@@ -9,12 +9,16 @@
 // the machine draws; --frames only bounds a run that went wrong.
 #include <gtest/gtest.h>
 
+#include <poll.h>
+#include <signal.h>
 #include <stb_image.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -33,9 +37,80 @@ struct Result {
   std::string out;
 };
 
+// The virtual X display the tests' windows open on: one Xvfb for the whole
+// program, on a display number it picks free itself (-displayfd), stopped
+// at the end. Started here rather than through xvfb-run, whose own clean-up
+// of its authority file can fail and then replaces the exit code of the
+// program it ran (5) with its own.
+class VirtualDisplay {
+ public:
+  // starts Xvfb and sets DISPLAY; an empty string, or what went wrong
+  std::string start() {
+    log_ = (fs::temp_directory_path() / ("hopper-gui-xvfb-" + std::to_string(::getpid()) + ".log"))
+               .string();
+    int fds[2];
+    if (::pipe(fds) != 0) return std::string("pipe: ") + std::strerror(errno);
+    pid_ = ::fork();
+    if (pid_ < 0) return std::string("fork: ") + std::strerror(errno);
+    if (pid_ == 0) {
+      ::close(fds[0]);
+      const std::string fd = std::to_string(fds[1]);
+      FILE* err = std::freopen(log_.c_str(), "w", stderr);
+      (void)err;
+      ::execl(HOPPER_XVFB, HOPPER_XVFB, "-displayfd", fd.c_str(), "-screen", "0", "1600x1000x24",
+              "-nolisten", "tcp", static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    ::close(fds[1]);
+    // Xvfb writes the display number and a newline once it accepts clients
+    std::string number;
+    pollfd p{fds[0], POLLIN, 0};
+    while (number.find('\n') == std::string::npos) {
+      if (::poll(&p, 1, 60000) <= 0) break;
+      char buf[16];
+      const ssize_t n = ::read(fds[0], buf, sizeof buf);
+      if (n <= 0) break;
+      number.append(buf, static_cast<size_t>(n));
+    }
+    ::close(fds[0]);
+    if (number.empty() || number.find('\n') == std::string::npos) {
+      stop();
+      std::ifstream in(log_);
+      std::stringstream s;
+      s << in.rdbuf();
+      return "Xvfb (" + std::string(HOPPER_XVFB) + ") gave no display number; its output: " + s.str();
+    }
+    number.erase(number.find('\n'));
+    ::setenv("DISPLAY", (":" + number).c_str(), 1);
+    return {};
+  }
+
+  void stop() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int st = 0;
+      ::waitpid(pid_, &st, 0);
+      pid_ = -1;
+      std::error_code ec;
+      fs::remove(log_, ec);
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::string log_;
+};
+
+VirtualDisplay g_display;
+std::string g_display_error = "not started";
+
 class Gui : public ::testing::Test {
  protected:
+  static void SetUpTestSuite() { g_display_error = g_display.start(); }
+  static void TearDownTestSuite() { g_display.stop(); }
+
   void SetUp() override {
+    ASSERT_EQ(g_display_error, "") << "the virtual display did not start";
     dir_ = fs::temp_directory_path() /
            ("hopper-gui-" + std::to_string(::getpid()) + "-" +
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -54,11 +129,11 @@ class Gui : public ::testing::Test {
     return p;
   }
 
-  // hopper under xvfb-run, with the given options; stdout and stderr kept
+  // hopper on the virtual display, with the given options; stdout and
+  // stderr kept
   Result hopper(const std::string& args) const {
     const std::string log = path("hopper.log");
-    std::string cmd = std::string("'") + HOPPER_XVFB_RUN + "' -a -s '-screen 0 1600x1000x24' '" +
-                      HOPPER_EXE + "' --width " + std::to_string(kWidth) + " --height " +
+    std::string cmd = std::string("'") + HOPPER_EXE + "' --width " + std::to_string(kWidth) + " --height " +
                       std::to_string(kHeight) + " " + args + " >'" + log + "' 2>&1";
     int st = std::system(cmd.c_str());
     std::ifstream in(log);
