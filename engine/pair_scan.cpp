@@ -7,6 +7,8 @@
 #include "engine/target_clones.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace hopper {
 
@@ -58,8 +60,57 @@ size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owne
 }  // namespace
 
 #if defined(__x86_64__) && !defined(HOPPER_NO_CLONES)
-#define HOPPER_SCAN_AVX512 1
+#define HOPPER_SCAN_VECTOR 1
 namespace {
+// the words of 64 entries, the entries tested four at a time: each grain's
+// coordinate loaded alone, two to a half of the vector (the row grains too:
+// a masked load of a run and a permute was slower on the AVX2 processor
+// measured)
+__attribute__((target("avx2"), always_inline)) inline __m256d four(const double* v, uint32_t a,
+                                                                   uint32_t b, uint32_t c,
+                                                                   uint32_t d) {
+  return _mm256_set_m128d(_mm_loadh_pd(_mm_load_sd(v + c), v + d),
+                          _mm_loadh_pd(_mm_load_sd(v + a), v + b));
+}
+
+__attribute__((target("avx2"))) size_t scan_avx2(
+    size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
+    const double* __restrict x, const double* __restrict y, const double* __restrict R,
+    double* __restrict ds, uint32_t* __restrict sel, double* __restrict sel_ds) {
+  size_t t = 0;
+  for (size_t q0 = 0; q0 < n; q0 += 64) {
+    const size_t m = std::min<size_t>(64, n - q0);
+    const size_t kq = k0 + q0;
+    uint64_t bits = 0;
+    size_t q = 0;
+    for (; q + 4 <= m; q += 4) {
+      const size_t k = kq + q;
+      const uint32_t i0 = owner[k], i1 = owner[k + 1], i2 = owner[k + 2], i3 = owner[k + 3];
+      const uint32_t j0 = col[k], j1 = col[k + 1], j2 = col[k + 2], j3 = col[k + 3];
+      const __m256d dx = _mm256_sub_pd(four(x, j0, j1, j2, j3), four(x, i0, i1, i2, i3));
+      const __m256d dy = _mm256_sub_pd(four(y, j0, j1, j2, j3), four(y, i0, i1, i2, i3));
+      const __m256d r = _mm256_loadu_pd(R + k);
+      const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+      // !(d2 >= r²): "not greater or equal", true where unordered too
+      const int touch = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_NGE_UQ));
+      bits |= static_cast<uint64_t>(touch) << q;
+    }
+    for (; q < m; ++q) {
+      const uint32_t i = owner[kq + q], j = col[kq + q];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[kq + q];
+      bits |= static_cast<uint64_t>(!(dx * dx + dy * dy >= r * r)) << q;
+    }
+    for (; bits != 0; bits &= bits - 1) {
+      const size_t k = kq + static_cast<size_t>(__builtin_ctzll(bits));
+      sel[t] = static_cast<uint32_t>(k);
+      sel_ds[t] = ds[k];
+      ++t;
+    }
+  }
+  for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
+  return t;
+}
+
 __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
@@ -105,23 +156,74 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
   return t + scan_touching_scalar(k0 + q, n - q, owner, col, x, y, R, ds, sel + t, sel_ds + t);
 }
 const bool g_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+const bool g_avx2 = __builtin_cpu_supports("avx2");
 }  // namespace
 #endif
 
-bool scan_touching_vectorised() {
-#if defined(HOPPER_SCAN_AVX512)
-  return g_avx512;
+bool scan_path_supported(ScanPath path) {
+  switch (path) {
+    case ScanPath::kWords:
+      return true;
+#if defined(HOPPER_SCAN_VECTOR)
+    case ScanPath::kAvx2:
+      return g_avx2;
+    case ScanPath::kAvx512:
+      return g_avx512;
 #else
-  return false;
+    case ScanPath::kAvx2:
+    case ScanPath::kAvx512:
+      return false;
 #endif
+  }
+  return false;
+}
+
+const char* scan_path_name(ScanPath path) {
+  switch (path) {
+    case ScanPath::kWords:
+      return "64 a word";
+    case ScanPath::kAvx2:
+      return "64 a word, AVX2";
+    case ScanPath::kAvx512:
+      return "AVX-512";
+  }
+  return "?";
+}
+
+ScanPath scan_touching_path(size_t grains) {
+  if (grains <= kScanVectorMaxGrains && scan_path_supported(ScanPath::kAvx512))
+    return ScanPath::kAvx512;
+  if (scan_path_supported(ScanPath::kAvx2)) return ScanPath::kAvx2;
+  return ScanPath::kWords;
+}
+
+size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
+                        const uint32_t* col, const double* x, const double* y, const double* R,
+                        double* ds, uint32_t* sel, double* sel_ds) {
+  if (!scan_path_supported(path))
+    throw std::invalid_argument(std::string("pair scan path ") + scan_path_name(path) +
+                                ": not supported by this processor or build");
+  switch (path) {
+#if defined(HOPPER_SCAN_VECTOR)
+    case ScanPath::kAvx512:
+      return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+    case ScanPath::kAvx2:
+      return scan_avx2(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+#endif
+    default:
+      return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  }
 }
 
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                      const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
                      double* sel_ds) {
-#if defined(HOPPER_SCAN_AVX512)
+#if defined(HOPPER_SCAN_VECTOR)
   if (g_avx512 && grains <= kScanVectorMaxGrains)
     return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  if (g_avx2) return scan_avx2(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+#else
+  (void)grains;
 #endif
   return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 }

@@ -6,13 +6,16 @@
 // operations in the same order), appends the touching entries' indices to
 // `sel` and their springs to `sel_ds` in entry order, and clears the springs
 // of all n entries (an entry apart gets the law's result at once: no force,
-// spring reset; the touching ones get theirs back from the law). On a
-// processor with AVX-512, in a list of up to kScanVectorMaxGrains grains,
-// the entries are tested eight at a time; elsewhere 64 are tested into the
-// bits of a word before the touching ones are taken from its set bits (a
-// loop that stores each entry as it tests it, at a place that waits on the
-// tests before, ran at less than half the speed on an AVX2 processor,
-// docs/performance.md). The result is the same bits on every path.
+// spring reset; the touching ones get theirs back from the law). Three
+// paths (ScanPath), the result the same bits on every one: on a processor
+// with AVX-512, in a list of up to kScanVectorMaxGrains grains, the entries
+// are tested eight at a time, the partners gathered; elsewhere 64 entries
+// are tested into the bits of a word before the touching ones are taken
+// from its set bits, with AVX2 four at a time (the grains' coordinates
+// loaded one by one into the vectors: AVX2's gathers were slower there),
+// else one at a time (a loop that stores each entry as it tests it, at a
+// place that waits on the tests before, ran at less than half the speed on
+// an AVX2 processor, docs/performance.md).
 #pragma once
 
 #include <cstddef>
@@ -40,8 +43,23 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* owner, const ui
                             const double* x, const double* y, const double* R, double* ds,
                             uint32_t* sel, double* sel_ds);
 
-// whether scan_touching() takes the AVX-512 path on this processor (for
-// lists of up to kScanVectorMaxGrains grains)
-bool scan_touching_vectorised();
+enum class ScanPath {
+  kWords,    // 64 entries into a word, one at a time
+  kAvx2,     // 64 entries into a word, four at a time
+  kAvx512,   // eight at a time, partners gathered
+};
+
+// the path scan_touching() takes on this processor for a list of `grains`
+// grains, and whether this processor (and build) can take `path` at all
+ScanPath scan_touching_path(size_t grains);
+bool scan_path_supported(ScanPath path);
+const char* scan_path_name(ScanPath path);
+
+// scan_touching() on a given path (supported: scan_path_supported), for the
+// tests of each path and the benchmarks; refused with std::invalid_argument
+// otherwise
+size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
+                        const uint32_t* col, const double* x, const double* y, const double* R,
+                        double* ds, uint32_t* sel, double* sel_ds);
 
 }  // namespace hopper

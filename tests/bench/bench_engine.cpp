@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "app/bench.h"
@@ -122,14 +123,23 @@ namespace {
 
 // The force phase's scan of the listed pairs for the touching ones
 // (engine/pair_scan.h), the scalar loop (arg 0) against the path the
-// processor takes (arg 1: eight entries at a time on AVX-512, else the
-// tests of 64 entries into a word before any is taken): 1500
+// processor takes (arg 1) and each path by name (args 2-4, below): 1500
 // grains packed in rows of 40, slightly apart or pressed together at
 // random, each row grain's partners within 1.15 diameters listed in slot
 // order, as a settled pile's list; the list scanned in chunks of 256
 // entries, as the force phase does.
 void BM_PairScan(benchmark::State& state) {
+  // 0: the reference loop; 1: the path scan_touching takes; 2, 3, 4: the
+  // paths of 64 a word, 64 a word with AVX2, AVX-512 (where supported)
   const bool scalar = state.range(0) == 0;
+  const bool chosen = state.range(0) == 1;
+  const hopper::ScanPath path = state.range(0) == 3   ? hopper::ScanPath::kAvx2
+                                : state.range(0) == 4 ? hopper::ScanPath::kAvx512
+                                                      : hopper::ScanPath::kWords;
+  if (!scalar && !chosen && !hopper::scan_path_supported(path)) {
+    state.SkipWithError("not supported by this processor");
+    return;
+  }
   constexpr size_t kGrains = 1500, kWide = 40;
   constexpr double kD = 0.1;   // cm
   std::vector<double> x(kGrains), y(kGrains), R, ds;
@@ -165,9 +175,12 @@ void BM_PairScan(benchmark::State& state) {
       touching += scalar ? hopper::scan_touching_scalar(k0, m, owner.data(), col.data(), x.data(),
                                                          y.data(), R.data(), ds.data(), sel.data(),
                                                          sel_ds.data())
-                         : hopper::scan_touching(kGrains, k0, m, owner.data(), col.data(),
-                                                 x.data(), y.data(), R.data(), ds.data(),
-                                                 sel.data(), sel_ds.data());
+                         : chosen ? hopper::scan_touching(kGrains, k0, m, owner.data(), col.data(),
+                                                          x.data(), y.data(), R.data(), ds.data(),
+                                                          sel.data(), sel_ds.data())
+                                  : hopper::scan_touching_on(path, k0, m, owner.data(), col.data(),
+                                                             x.data(), y.data(), R.data(),
+                                                             ds.data(), sel.data(), sel_ds.data());
     }
     benchmark::DoNotOptimize(touching);
   }
@@ -177,11 +190,12 @@ void BM_PairScan(benchmark::State& state) {
   state.counters["entries_a_grain"] = static_cast<double>(n) / kGrains;
   state.counters["touching"] =
       static_cast<double>(touching) / static_cast<double>(n * state.iterations());
-  state.SetLabel(scalar                               ? "scalar"
-                 : hopper::scan_touching_vectorised() ? "AVX-512"
-                                                      : "64 a word");
+  state.SetLabel(scalar   ? "scalar"
+                 : chosen ? std::string("chosen: ") +
+                                hopper::scan_path_name(hopper::scan_touching_path(kGrains))
+                          : std::string(hopper::scan_path_name(path)));
 }
 
 }  // namespace
 
-BENCHMARK(BM_PairScan)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PairScan)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);

@@ -1,12 +1,14 @@
-// The force phase's scan for touching pairs (pair_scan.h): whichever path
-// the processor takes, the same touching entries, springs and cleared
-// springs as the law's own test of "apart", entry by entry.
+// The force phase's scan for touching pairs (pair_scan.h): on every path
+// this processor can take, and on the one it does take, the same touching
+// entries, springs and cleared springs as the law's own test of "apart",
+// entry by entry.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "engine/pair_scan.h"
@@ -61,18 +63,40 @@ std::vector<uint32_t> touching_by_definition(const Entries& E, size_t k0, size_t
   return t;
 }
 
-// scalar: scan_touching_scalar; else scan_touching, told the list has
-// `grains` grains (above kScanVectorMaxGrains: the scalar loop)
-void expect_scan_matches(const Entries& E, size_t k0, size_t n, bool scalar, size_t grains = 0) {
+// How a test scans: the reference loop, scan_touching (the path the
+// processor takes), or one path by name
+struct Scan {
+  enum Kind { kScalar, kChosen, kPath } kind;
+  ScanPath path = ScanPath::kWords;
+};
+
+// the scans to check: the reference, the chosen path, every supported path
+std::vector<Scan> all_scans() {
+  std::vector<Scan> v = {{Scan::kScalar}, {Scan::kChosen}};
+  for (ScanPath p : {ScanPath::kWords, ScanPath::kAvx2, ScanPath::kAvx512})
+    if (scan_path_supported(p)) v.push_back({Scan::kPath, p});
+  return v;
+}
+
+// scan_touching told the list has `grains` grains (above
+// kScanVectorMaxGrains: not the AVX-512 path)
+void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t grains = 0) {
   if (grains == 0) grains = E.x.size();
   std::vector<double> ds = E.ds;
   std::vector<uint32_t> sel(n + 8, 0xDEADBEEF);
   std::vector<double> sel_ds(n + 8, -99.0);
   const size_t t =
-      scalar ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                                    E.R.data(), ds.data(), sel.data(), sel_ds.data())
-             : scan_touching(grains, k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                             E.R.data(), ds.data(), sel.data(), sel_ds.data());
+      how.kind == Scan::kScalar
+          ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                                 E.R.data(), ds.data(), sel.data(), sel_ds.data())
+      : how.kind == Scan::kChosen
+          ? scan_touching(grains, k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                          E.R.data(), ds.data(), sel.data(), sel_ds.data())
+          : scan_touching_on(how.path, k0, n, E.owner.data(), E.col.data(), E.x.data(),
+                             E.y.data(), E.R.data(), ds.data(), sel.data(), sel_ds.data());
+  SCOPED_TRACE(how.kind == Scan::kScalar   ? "the reference loop"
+               : how.kind == Scan::kChosen ? "scan_touching"
+                                           : scan_path_name(how.path));
   const std::vector<uint32_t> want = touching_by_definition(E, k0, n);
   ASSERT_EQ(t, want.size()) << "entries " << k0 << ".." << k0 + n;
   for (size_t q = 0; q < t; ++q) {
@@ -98,20 +122,43 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
   for (const auto& sh : shapes) {
     const Entries E = make_entries(rng, 900, sh.max_row, sh.reach);
     ASSERT_GT(E.owner.size(), 300u);
-    for (const bool scalar : {true, false}) {
+    for (const Scan how : all_scans()) {
       // chunks of every length mod 8 (0 to 17, and a force phase's 256),
       // about the words of 64 entries (63 to 65, 129), from every offset
       // mod 8
       for (size_t k0 = 0; k0 < 8; ++k0) {
         for (size_t n = 0; n <= 17; ++n)
-          if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, scalar);
-        for (size_t n : {63, 64, 65, 129, 256}) expect_scan_matches(E, k0, n, scalar);
+          if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, how);
+        for (size_t n : {63, 64, 65, 129, 256}) expect_scan_matches(E, k0, n, how);
       }
-      expect_scan_matches(E, 0, E.owner.size(), scalar);
+      expect_scan_matches(E, 0, E.owner.size(), how);
     }
-    expect_scan_matches(E, 0, E.owner.size(), false, kScanVectorMaxGrains + 1);
+    expect_scan_matches(E, 0, E.owner.size(), {Scan::kChosen}, kScanVectorMaxGrains + 1);
   }
-  RecordProperty("vectorised", scan_touching_vectorised() ? "yes" : "no");
+  RecordProperty("path", scan_path_name(scan_touching_path(900)));
+}
+
+TEST(PairScan, PathsAsTheProcessorAllows) {
+  // the path of 64 a word runs anywhere; the path taken is one this
+  // processor supports, the AVX-512 one only up to kScanVectorMaxGrains
+  EXPECT_TRUE(scan_path_supported(ScanPath::kWords));
+  EXPECT_TRUE(scan_path_supported(scan_touching_path(1500)));
+  EXPECT_NE(scan_touching_path(kScanVectorMaxGrains + 1), ScanPath::kAvx512);
+  if (scan_path_supported(ScanPath::kAvx512)) {
+    EXPECT_EQ(scan_touching_path(1500), ScanPath::kAvx512);
+  } else if (scan_path_supported(ScanPath::kAvx2)) {
+    EXPECT_EQ(scan_touching_path(1500), ScanPath::kAvx2);
+  }
+  // a path the processor lacks is refused, not run
+  for (ScanPath p : {ScanPath::kAvx2, ScanPath::kAvx512}) {
+    if (!scan_path_supported(p)) {
+      std::vector<uint32_t> owner = {0}, col = {1}, sel(1);
+      std::vector<double> x = {0, 1}, y = {0, 0}, R = {2}, ds = {0}, sel_ds(1);
+      EXPECT_THROW(scan_touching_on(p, 0, 1, owner.data(), col.data(), x.data(), y.data(),
+                                    R.data(), ds.data(), sel.data(), sel_ds.data()),
+                   std::invalid_argument);
+    }
+  }
 }
 
 TEST(PairScan, RowsUpToTheLastGrain) {
@@ -121,8 +168,10 @@ TEST(PairScan, RowsUpToTheLastGrain) {
   const Entries E = make_entries(rng, 20, 6, 3);
   const size_t n = E.owner.size();
   ASSERT_GT(n, 16u);
-  expect_scan_matches(E, 0, n, false);
-  expect_scan_matches(E, n - 9, 9, false);
+  for (const Scan how : all_scans()) {
+    expect_scan_matches(E, 0, n, how);
+    expect_scan_matches(E, n - 9, 9, how);
+  }
 }
 
 }  // namespace
