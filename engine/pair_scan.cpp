@@ -30,6 +30,32 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owne
 }
 
 namespace {
+// entries kq + q .. kq + m - 1 tested one at a time into the bits q .. m - 1
+inline uint64_t test_into_word(size_t kq, size_t q, size_t m, const uint32_t* __restrict owner,
+                               const uint32_t* __restrict col, const double* __restrict x,
+                               const double* __restrict y, const double* __restrict R) {
+  uint64_t bits = 0;
+  for (; q < m; ++q) {
+    const uint32_t i = owner[kq + q], j = col[kq + q];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[kq + q];
+    bits |= static_cast<uint64_t>(!(dx * dx + dy * dy >= r * r)) << q;
+  }
+  return bits;
+}
+
+// the touching entries of a word (bit q: entry kq + q) appended at sel + t,
+// sel_ds + t, in entry order; returns the new count
+inline size_t take_word(uint64_t bits, size_t kq, size_t t, const double* __restrict ds,
+                        uint32_t* __restrict sel, double* __restrict sel_ds) {
+  for (; bits != 0; bits &= bits - 1) {
+    const size_t k = kq + static_cast<size_t>(__builtin_ctzll(bits));
+    sel[t] = static_cast<uint32_t>(k);
+    sel_ds[t] = ds[k];
+    ++t;
+  }
+  return t;
+}
+
 size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
@@ -40,19 +66,8 @@ size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owne
   size_t t = 0;
   for (size_t q0 = 0; q0 < n; q0 += 64) {
     const size_t m = std::min<size_t>(64, n - q0);
-    const size_t kq = k0 + q0;
-    uint64_t bits = 0;
-    for (size_t q = 0; q < m; ++q) {
-      const uint32_t i = owner[kq + q], j = col[kq + q];
-      const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[kq + q];
-      bits |= static_cast<uint64_t>(!(dx * dx + dy * dy >= r * r)) << q;
-    }
-    for (; bits != 0; bits &= bits - 1) {
-      const size_t k = kq + static_cast<size_t>(__builtin_ctzll(bits));
-      sel[t] = static_cast<uint32_t>(k);
-      sel_ds[t] = ds[k];
-      ++t;
-    }
+    t = take_word(test_into_word(k0 + q0, 0, m, owner, col, x, y, R), k0 + q0, t, ds, sel,
+                  sel_ds);
   }
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
@@ -95,17 +110,8 @@ __attribute__((target("avx2"))) size_t scan_avx2(
       const int touch = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_NGE_UQ));
       bits |= static_cast<uint64_t>(touch) << q;
     }
-    for (; q < m; ++q) {
-      const uint32_t i = owner[kq + q], j = col[kq + q];
-      const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[kq + q];
-      bits |= static_cast<uint64_t>(!(dx * dx + dy * dy >= r * r)) << q;
-    }
-    for (; bits != 0; bits &= bits - 1) {
-      const size_t k = kq + static_cast<size_t>(__builtin_ctzll(bits));
-      sel[t] = static_cast<uint32_t>(k);
-      sel_ds[t] = ds[k];
-      ++t;
-    }
+    bits |= test_into_word(kq, q, m, owner, col, x, y, R);
+    t = take_word(bits, kq, t, ds, sel, sel_ds);
   }
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
