@@ -203,12 +203,11 @@ ScanPath scan_touching_path(size_t grains) {
   return ScanPath::kWords;
 }
 
-size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
-                        const uint32_t* col, const double* x, const double* y, const double* R,
-                        double* ds, uint32_t* sel, double* sel_ds) {
-  if (!scan_path_supported(path))
-    throw std::invalid_argument(std::string("pair scan path ") + scan_path_name(path) +
-                                ": not supported by this processor or build");
+namespace {
+// the scan on a path this processor and build take
+size_t scan_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
+               const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
+               double* sel_ds) {
   switch (path) {
 #if defined(HOPPER_SCAN_VECTOR)
     case ScanPath::kAvx512:
@@ -220,18 +219,21 @@ size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owne
       return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
   }
 }
+}  // namespace
+
+size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
+                        const uint32_t* col, const double* x, const double* y, const double* R,
+                        double* ds, uint32_t* sel, double* sel_ds) {
+  if (!scan_path_supported(path))
+    throw std::invalid_argument(std::string("pair scan path ") + scan_path_name(path) +
+                                ": not supported by this processor or build");
+  return scan_on(path, k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+}
 
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                      const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
                      double* sel_ds) {
-#if defined(HOPPER_SCAN_VECTOR)
-  if (g_avx512 && grains <= kScanVectorMaxGrains)
-    return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
-  if (g_avx2) return scan_avx2(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
-#else
-  (void)grains;
-#endif
-  return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  return scan_on(scan_touching_path(grains), k0, n, owner, col, x, y, R, ds, sel, sel_ds);
 }
 
 }  // namespace hopper

@@ -74,10 +74,9 @@ class VirtualDisplay {
     }
     ::close(fds[0]);
     if (number.empty() || number.find('\n') == std::string::npos) {
-      stop();
-      std::ifstream in(log_);
       std::stringstream s;
-      s << in.rdbuf();
+      s << std::ifstream(log_).rdbuf();   // (before stop() removes it)
+      stop();
       return "Xvfb (" + std::string(HOPPER_XVFB) + ") gave no display number; its output: " + s.str();
     }
     number.erase(number.find('\n'));
