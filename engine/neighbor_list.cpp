@@ -415,6 +415,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   owner.resize(m);
   m_eff.resize(m);
   R.resize(m);
+  held.assign((m + 63) / 64, ~uint64_t{0});
   tpos.resize(m);
   wowner.resize(wcol.size());
   wm.resize(wcol.size());

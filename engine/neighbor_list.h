@@ -78,6 +78,12 @@ struct NeighborList {
   BigVector<double> m_eff;       // g, m_i m_j/(m_i + m_j) of each entry, as 1/(1/m_i + 1/m_j)
   BigVector<double> R;           // cm, d_i/2 + d_j/2 of each entry
   BigVector<double> ds;          // cm, tangential spring
+  // a bit an entry (entry k: bit k % 64 of word k / 64): clear where its
+  // spring is +0 for sure (apart at the force phase's last scan), set
+  // where it may hold one (touching then, or a new list's entry): the scan
+  // reads and clears only the springs that may (pair_scan.h);
+  // index_entries marks every entry
+  BigVector<uint64_t> held;
   BigVector<uint32_t> trow;      // n+1: transposed index, entries across blocks where a grain is partner
   BigVector<uint32_t> tk;        // pair entry index
   BigVector<uint32_t> tpos;      // of each entry across blocks: its place in tk (others: unset)
@@ -175,10 +181,11 @@ struct NeighborList {
   void build(Grains& g, const WallGrains& w, double skin_cm, uint32_t max_id, bool springs_by_slot,
              ThreadPool* pool = nullptr);
   // owner, m_eff, R, wowner and wm from the rows and the grains in their
-  // slots, the transposed index (trow, tk) from the rows, and the entries'
-  // forces cleared (build and remove_slots call it; a list read from a
-  // checkpoint needs it); with a pool, on its threads (the same index);
-  // with refs, also sets its x_ref, y_ref to x, y
+  // slots, every entry's spring marked held, the transposed index (trow,
+  // tk) from the rows, and the entries' forces cleared (build and
+  // remove_slots call it; a list read from a checkpoint needs it); with a
+  // pool, on its threads (the same index); with refs, also sets its x_ref,
+  // y_ref to x, y
   void index_entries(const Grains& g, ThreadPool* pool = nullptr, Grains* refs = nullptr);
 };
 

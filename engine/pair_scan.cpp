@@ -7,16 +7,69 @@
 #include "engine/target_clones.h"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
 namespace hopper {
 
+namespace {
+// bits lo .. hi - 1 of a word (0 <= lo < hi <= 64)
+inline uint64_t bits_from_to(size_t lo, size_t hi) {
+  const uint64_t below_hi = hi == 64 ? ~uint64_t{0} : (uint64_t{1} << hi) - 1;
+  return below_hi & ~((uint64_t{1} << lo) - 1);
+}
+
+// the held bits lo .. hi - 1 of word w set to those of `bits` (the others
+// of `bits` 0); returns the bits lo .. hi - 1 the word had. A word only
+// partly the scan's is changed atomically where another thread may scan
+// its other entries at the same time (shared)
+inline uint64_t put_held(uint64_t* __restrict held, size_t w, size_t lo, size_t hi, uint64_t bits,
+                         bool shared) {
+  const uint64_t in = bits_from_to(lo, hi);
+  if (in == ~uint64_t{0}) {
+    const uint64_t was = held[w];
+    held[w] = bits;
+    return was;
+  }
+  if (!shared) {
+    const uint64_t was = held[w];
+    held[w] = (was & ~in) | bits;
+    return was & in;
+  }
+  std::atomic_ref<uint64_t> a(held[w]);
+  uint64_t was = a.load(std::memory_order_relaxed);
+  while (!a.compare_exchange_weak(was, (was & ~in) | bits, std::memory_order_relaxed)) {
+  }
+  return was & in;
+}
+
+// every held bit of entries k0 .. k0 + n - 1 set (their springs all
+// cleared: the reference loop's and the AVX-512 path's way)
+void mark_held(uint64_t* __restrict held, size_t k0, size_t n, bool shared) {
+  for (size_t k = k0, end = k0 + n; k < end;) {
+    const size_t base = k & ~size_t{63}, lo = k - base, hi = std::min<size_t>(64, end - base);
+    put_held(held, base / 64, lo, hi, bits_from_to(lo, hi), shared);
+    k = base + hi;
+  }
+}
+
+// the held bits of entries base + lo .. base + hi - 1 set to the word's
+// bits (bit q: entry base + q touches; base a multiple of 64), the springs
+// of those apart whose bit was set cleared (pair_scan.h)
+inline void settle_word(uint64_t bits, size_t base, size_t lo, size_t hi, double* __restrict ds,
+                        uint64_t* __restrict held, bool shared) {
+  for (uint64_t gone = put_held(held, base / 64, lo, hi, bits, shared) & ~bits; gone != 0;
+       gone &= gone - 1)
+    ds[base + static_cast<size_t>(__builtin_ctzll(gone))] = 0.0;
+}
+}  // namespace
+
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
-                            double* __restrict ds, uint32_t* __restrict sel,
-                            double* __restrict sel_ds) {
+                            double* __restrict ds, uint64_t* __restrict held, bool shared_ends,
+                            uint32_t* __restrict sel, double* __restrict sel_ds) {
   size_t t = 0;
   for (size_t q = 0; q < n; ++q) {
     const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
@@ -26,6 +79,7 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owne
     t += !(dx * dx + dy * dy >= r * r);
   }
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
+  mark_held(held, k0, n, shared_ends);
   return t;
 }
 
@@ -59,17 +113,20 @@ inline size_t take_word(uint64_t bits, size_t kq, size_t t, const double* __rest
 size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
-                            double* __restrict ds, uint32_t* __restrict sel,
-                            double* __restrict sel_ds) {
-  // 64 entries tested into the bits of a word, with no store whose place
-  // waits on a test, then the touching ones taken from its set bits
+                            double* __restrict ds, uint64_t* __restrict held, bool shared_ends,
+                            uint32_t* __restrict sel, double* __restrict sel_ds) {
+  // the entries of each word of 64 (entries 64 w .. 64 w + 63; the first
+  // and last words may be the scan's in part) tested into its bits, with
+  // no store whose place waits on a test, then the touching ones taken
+  // from its set bits
   size_t t = 0;
-  for (size_t q0 = 0; q0 < n; q0 += 64) {
-    const size_t m = std::min<size_t>(64, n - q0);
-    t = take_word(test_into_word(k0 + q0, 0, m, owner, col, x, y, R), k0 + q0, t, ds, sel,
-                  sel_ds);
+  for (size_t k = k0, end = k0 + n; k < end;) {
+    const size_t base = k & ~size_t{63}, lo = k - base, hi = std::min<size_t>(64, end - base);
+    const uint64_t bits = test_into_word(base, lo, hi, owner, col, x, y, R);
+    t = take_word(bits, base, t, ds, sel, sel_ds);
+    settle_word(bits, base, lo, hi, ds, held, shared_ends);
+    k = base + hi;
   }
-  for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
 }
 }  // namespace
@@ -91,13 +148,13 @@ __attribute__((target("avx2"), always_inline)) inline __m256d four(const double*
 __attribute__((target("avx2"))) size_t scan_avx2(
     size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
-    double* __restrict ds, uint32_t* __restrict sel, double* __restrict sel_ds) {
+    double* __restrict ds, uint64_t* __restrict held, bool shared_ends, uint32_t* __restrict sel,
+    double* __restrict sel_ds) {
   size_t t = 0;
-  for (size_t q0 = 0; q0 < n; q0 += 64) {
-    const size_t m = std::min<size_t>(64, n - q0);
-    const size_t kq = k0 + q0;
+  for (size_t k1 = k0, end = k0 + n; k1 < end;) {
+    const size_t kq = k1 & ~size_t{63}, lo = k1 - kq, m = std::min<size_t>(64, end - kq);
     uint64_t bits = 0;
-    size_t q = 0;
+    size_t q = lo;
     for (; q + 4 <= m; q += 4) {
       const size_t k = kq + q;
       const uint32_t i0 = owner[k], i1 = owner[k + 1], i2 = owner[k + 2], i3 = owner[k + 3];
@@ -112,15 +169,20 @@ __attribute__((target("avx2"))) size_t scan_avx2(
     }
     bits |= test_into_word(kq, q, m, owner, col, x, y, R);
     t = take_word(bits, kq, t, ds, sel, sel_ds);
+    settle_word(bits, kq, lo, m, ds, held, shared_ends);
+    k1 = kq + m;
   }
-  for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
   return t;
 }
 
 __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
-    double* __restrict ds, uint32_t* __restrict sel, double* __restrict sel_ds) {
+    double* __restrict ds, uint64_t* __restrict held, bool shared_ends, uint32_t* __restrict sel,
+    double* __restrict sel_ds) {
+  // (every scanned spring cleared and every entry marked, as the reference
+  // loop does: the lists this path takes stay in the caches)
+  mark_held(held, k0, n, shared_ends);
   size_t t = 0, q = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
@@ -159,7 +221,15 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
     t += static_cast<size_t>(__builtin_popcount(m));
   }
-  return t + scan_touching_scalar(k0 + q, n - q, owner, col, x, y, R, ds, sel + t, sel_ds + t);
+  for (; q < n; ++q) {
+    const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
+    const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[k];
+    sel[t] = k;
+    sel_ds[t] = ds[k];
+    ds[k] = 0.0;
+    t += !(dx * dx + dy * dy >= r * r);
+  }
+  return t;
 }
 const bool g_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 const bool g_avx2 = __builtin_cpu_supports("avx2");
@@ -206,34 +276,36 @@ ScanPath scan_touching_path(size_t grains) {
 namespace {
 // the scan on a path this processor and build take
 size_t scan_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-               const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
-               double* sel_ds) {
+               const double* x, const double* y, const double* R, double* ds, uint64_t* held,
+               bool shared_ends, uint32_t* sel, double* sel_ds) {
   switch (path) {
 #if defined(HOPPER_SCAN_VECTOR)
     case ScanPath::kAvx512:
-      return scan_avx512(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+      return scan_avx512(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
     case ScanPath::kAvx2:
-      return scan_avx2(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+      return scan_avx2(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
 #endif
     default:
-      return scan_touching_masked(k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+      return scan_touching_masked(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
   }
 }
 }  // namespace
 
 size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
                         const uint32_t* col, const double* x, const double* y, const double* R,
-                        double* ds, uint32_t* sel, double* sel_ds) {
+                        double* ds, uint64_t* held, bool shared_ends, uint32_t* sel,
+                        double* sel_ds) {
   if (!scan_path_supported(path))
     throw std::invalid_argument(std::string("pair scan path ") + scan_path_name(path) +
                                 ": not supported by this processor or build");
-  return scan_on(path, k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+  return scan_on(path, k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
 }
 
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-                     const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
-                     double* sel_ds) {
-  return scan_on(scan_touching_path(grains), k0, n, owner, col, x, y, R, ds, sel, sel_ds);
+                     const double* x, const double* y, const double* R, double* ds, uint64_t* held,
+                     bool shared_ends, uint32_t* sel, double* sel_ds) {
+  return scan_on(scan_touching_path(grains), k0, n, owner, col, x, y, R, ds, held, shared_ends,
+                 sel, sel_ds);
 }
 
 }  // namespace hopper

@@ -4,9 +4,19 @@
 // entries k0, k0+1, ... of the pair list as the contact law tests "apart"
 // (!(dx² + dy² >= R²), dx = x_j − x_i, dy = y_j − y_i, the same IEEE
 // operations in the same order), appends the touching entries' indices to
-// `sel` and their springs to `sel_ds` in entry order, and clears the springs
-// of all n entries (an entry apart gets the law's result at once: no force,
-// spring reset; the touching ones get theirs back from the law). Three
+// `sel` and their springs to `sel_ds` in entry order, and leaves every entry
+// apart with its spring cleared (an entry apart gets the law's result at
+// once: no force, spring reset; the touching ones get theirs back from the
+// law). `held` marks, a bit an entry (entry k: bit k % 64 of word k / 64),
+// the springs that may be other than +0: a clear bit promises a spring of
+// +0 (the entry was apart at its last scan). The paths of 64 a word clear
+// only the springs of the entries apart whose bit is set, then set the n
+// bits to the entries that touch: so the springs of the many entries that
+// stay apart are neither read nor written, step after step (a new list
+// marks all its entries: NeighborList::held). The reference loop and the
+// AVX-512 path clear all n springs and set all n bits. With shared_ends,
+// the words at the two ends of the scan, which may hold entries that
+// another thread scans at the same time, are changed atomically. Three
 // paths (ScanPath), the result the same bits on every one: on a processor
 // with AVX-512, in a list of up to kScanVectorMaxGrains grains, the entries
 // are tested eight at a time, the partners gathered; elsewhere 64 entries
@@ -34,14 +44,15 @@ constexpr size_t kScanVectorMaxGrains = 100000;
 // vector path writes whole groups of eight, past the last entry it keeps
 // but never past n).
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-                     const double* x, const double* y, const double* R, double* ds, uint32_t* sel,
-                     double* sel_ds);
+                     const double* x, const double* y, const double* R, double* ds, uint64_t* held,
+                     bool shared_ends, uint32_t* sel, double* sel_ds);
 
-// the same, one entry at a time, each stored as it is tested (the
-// reference the tests compare with)
+// the same, one entry at a time, each stored as it is tested, every
+// scanned spring cleared and every bit set (the reference the tests
+// compare with)
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                             const double* x, const double* y, const double* R, double* ds,
-                            uint32_t* sel, double* sel_ds);
+                            uint64_t* held, bool shared_ends, uint32_t* sel, double* sel_ds);
 
 enum class ScanPath {
   kWords,    // 64 entries into a word, one at a time
@@ -60,6 +71,7 @@ const char* scan_path_name(ScanPath path);
 // otherwise
 size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
                         const uint32_t* col, const double* x, const double* y, const double* R,
-                        double* ds, uint32_t* sel, double* sel_ds);
+                        double* ds, uint64_t* held, bool shared_ends, uint32_t* sel,
+                        double* sel_ds);
 
 }  // namespace hopper

@@ -166,6 +166,7 @@ void BM_PairScan(benchmark::State& state) {
       ds.push_back(0.0);
     }
   const size_t n = owner.size();
+  std::vector<uint64_t> held((n + 63) / 64, ~uint64_t{0});
   std::vector<uint32_t> sel(256);
   std::vector<double> sel_ds(256);
   size_t touching = 0;
@@ -173,14 +174,15 @@ void BM_PairScan(benchmark::State& state) {
     for (size_t k0 = 0; k0 < n; k0 += 256) {
       const size_t m = std::min<size_t>(256, n - k0);
       touching += scalar ? hopper::scan_touching_scalar(k0, m, owner.data(), col.data(), x.data(),
-                                                         y.data(), R.data(), ds.data(), sel.data(),
-                                                         sel_ds.data())
+                                                         y.data(), R.data(), ds.data(),
+                                                         held.data(), false, sel.data(), sel_ds.data())
                          : chosen ? hopper::scan_touching(kGrains, k0, m, owner.data(), col.data(),
                                                           x.data(), y.data(), R.data(), ds.data(),
-                                                          sel.data(), sel_ds.data())
+                                                          held.data(), false, sel.data(), sel_ds.data())
                                   : hopper::scan_touching_on(path, k0, m, owner.data(), col.data(),
                                                              x.data(), y.data(), R.data(),
-                                                             ds.data(), sel.data(), sel_ds.data());
+                                                             ds.data(), held.data(), false, sel.data(),
+                                                             sel_ds.data());
     }
     benchmark::DoNotOptimize(touching);
   }

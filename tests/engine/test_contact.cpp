@@ -319,3 +319,51 @@ TEST(Contact, AGasOfManyBlocksKeepsItsMomentumOnAnyTeam) {
     EXPECT_NEAR(py, py0, 1e-12 * s0) << threads << " threads";
   }
 }
+
+TEST(Contact, EveryPairApartAfterAStepHoldsNoSpring) {
+  // The force phase reads and clears only the springs its entries' held
+  // bits mark (pair_scan.h): a contact that ends must still leave its
+  // spring at +0, or the pair's next contact would start with the last
+  // one's. The compressed gas, with friction, on one thread and on a team:
+  // after every few steps every entry apart holds +0, every touching
+  // entry's bit is set, and contacts have ended and begun since the check
+  // before.
+  for (int threads : {1, 2}) {
+    Params p;
+    p.run.threads = threads;
+    Simulation sim(p, test::compressed_lattice(60, 70, kD, 31, 2));
+    sim.set_adaptive_team(false);
+    std::vector<uint8_t> was;   // by entry, of the same list: touching at the check before
+    int64_t builds = -1, ended = 0, begun = 0, springs = 0;
+    for (int check = 0; check < 40; ++check) {
+      sim.run(7);
+      const Grains& g = sim.grains();
+      const NeighborList& L = sim.neighbors();
+      ASSERT_EQ(L.held.size(), (L.col.size() + 63) / 64);
+      std::vector<uint8_t> now(L.col.size());
+      for (size_t k = 0; k < L.col.size(); ++k) {
+        const uint32_t i = L.owner[k], j = L.col[k];
+        const double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+        now[k] = !(dx * dx + dy * dy >= L.R[k] * L.R[k]);
+        if (!now[k]) {
+          EXPECT_EQ(L.ds[k], 0.0) << threads << " threads, check " << check << ", entry " << k;
+          EXPECT_FALSE(std::signbit(L.ds[k])) << "entry " << k;
+        } else {
+          springs += L.ds[k] != 0.0;
+          EXPECT_TRUE((L.held[k / 64] >> (k % 64)) & 1u)
+              << "entry " << k << " touches, its bit says +0";
+        }
+      }
+      if (builds == L.builds && was.size() == now.size())
+        for (size_t k = 0; k < now.size(); ++k) {
+          ended += was[k] && !now[k];
+          begun += !was[k] && now[k];
+        }
+      builds = L.builds;
+      was = std::move(now);
+    }
+    EXPECT_GT(ended, 100) << threads << " threads";
+    EXPECT_GT(begun, 100) << threads << " threads";
+    EXPECT_GT(springs, 1000) << threads << " threads";
+  }
+}

@@ -1,14 +1,16 @@
 // The force phase's scan for touching pairs (pair_scan.h): on every path
 // this processor can take, and on the one it does take, the same touching
-// entries, springs and cleared springs as the law's own test of "apart",
-// entry by entry.
+// entries, springs, cleared springs and held bits as the law's own test of
+// "apart", entry by entry.
 #include <gtest/gtest.h>
 
+#include <barrier>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "engine/pair_scan.h"
@@ -20,7 +22,15 @@ struct Entries {
   std::vector<double> x, y;          // cm, per grain
   std::vector<uint32_t> owner, col;  // per entry, owner ascending
   std::vector<double> R, ds;         // cm, per entry
+  std::vector<uint64_t> held;        // a bit an entry: clear only where ds is +0
 };
+
+bool bit(const std::vector<uint64_t>& held, size_t k) { return (held[k / 64] >> (k % 64)) & 1u; }
+void set_bit(std::vector<uint64_t>& held, size_t k, bool on) {
+  held.resize(std::max(held.size(), k / 64 + 1), 0);
+  if (on) held[k / 64] |= uint64_t{1} << (k % 64);
+  else held[k / 64] &= ~(uint64_t{1} << (k % 64));
+}
 
 // n grains on a jittered line with rows of 0..max_row partners each, some
 // near (the next few grains), some far (up to `reach` grains on); about one
@@ -46,7 +56,10 @@ Entries make_entries(std::mt19937_64& rng, size_t n, int max_row, uint32_t reach
       E.owner.push_back(i);
       E.col.push_back(j);
       E.R.push_back(R);
-      E.ds.push_back(u(rng) - 0.5);
+      // a spring (its bit set), or +0 with its bit set or clear
+      const uint64_t kind = rng() % 3;
+      E.ds.push_back(kind == 0 ? u(rng) - 0.5 : 0.0);
+      set_bit(E.held, E.ds.size() - 1, kind != 2);
     }
   }
   if (E.owner.size() > 3) E.R[3] = std::numeric_limits<double>::quiet_NaN();
@@ -80,20 +93,30 @@ std::vector<Scan> all_scans() {
 
 // scan_touching told the list has `grains` grains (above
 // kScanVectorMaxGrains: not the AVX-512 path)
-void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t grains = 0) {
+// (the ends' words changed atomically or not: the same result)
+bool marks_all(Scan how, size_t grains) {
+  return how.kind == Scan::kScalar ||
+         (how.kind == Scan::kPath ? how.path : scan_touching_path(grains)) == ScanPath::kAvx512;
+}
+
+void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t grains = 0,
+                         bool shared = false) {
   if (grains == 0) grains = E.x.size();
   std::vector<double> ds = E.ds;
+  std::vector<uint64_t> held = E.held;
   std::vector<uint32_t> sel(n + 8, 0xDEADBEEF);
   std::vector<double> sel_ds(n + 8, -99.0);
   const size_t t =
       how.kind == Scan::kScalar
           ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                                 E.R.data(), ds.data(), sel.data(), sel_ds.data())
+                                 E.R.data(), ds.data(), held.data(), shared, sel.data(),
+                                 sel_ds.data())
       : how.kind == Scan::kChosen
           ? scan_touching(grains, k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                          E.R.data(), ds.data(), sel.data(), sel_ds.data())
+                          E.R.data(), ds.data(), held.data(), shared, sel.data(), sel_ds.data())
           : scan_touching_on(how.path, k0, n, E.owner.data(), E.col.data(), E.x.data(),
-                             E.y.data(), E.R.data(), ds.data(), sel.data(), sel_ds.data());
+                             E.y.data(), E.R.data(), ds.data(), held.data(), shared, sel.data(),
+                             sel_ds.data());
   SCOPED_TRACE(how.kind == Scan::kScalar   ? "the reference loop"
                : how.kind == Scan::kChosen ? "scan_touching"
                                            : scan_path_name(how.path));
@@ -103,11 +126,25 @@ void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t
     EXPECT_EQ(sel[q], want[q]) << "touching entry " << q;
     EXPECT_EQ(sel_ds[q], E.ds[want[q]]) << "spring of entry " << want[q];
   }
+  // scanned: the entries apart hold +0, their bits clear (the reference
+  // and AVX-512: set); those touching keep their springs or hold +0 (the
+  // law writes them next), their bits set; outside the scan nothing changes
+  std::vector<bool> touches(ds.size(), false);
+  for (uint32_t k : want) touches[k] = true;
+  const bool all = marks_all(how, grains);
   for (size_t k = 0; k < ds.size(); ++k) {
-    if (k >= k0 && k < k0 + n)
-      EXPECT_EQ(ds[k], 0.0) << "spring of scanned entry " << k << " not cleared";
-    else
+    if (k >= k0 && k < k0 + n && !touches[k]) {
+      EXPECT_EQ(ds[k], 0.0) << "spring of scanned entry " << k << " apart not cleared";
+      EXPECT_FALSE(std::signbit(ds[k])) << "spring of entry " << k << " cleared to -0";
+      EXPECT_EQ(bit(held, k), all) << "bit of entry " << k << " apart";
+    } else if (k >= k0 && k < k0 + n) {
+      EXPECT_TRUE(ds[k] == E.ds[k] || (ds[k] == 0.0 && !std::signbit(ds[k])))
+          << "spring of touching entry " << k;
+      EXPECT_TRUE(bit(held, k)) << "bit of touching entry " << k;
+    } else {
       EXPECT_EQ(ds[k], E.ds[k]) << "spring of entry " << k << " outside the scan changed";
+      EXPECT_EQ(bit(held, k), bit(E.held, k)) << "bit of entry " << k << " outside the scan";
+    }
   }
 }
 
@@ -131,11 +168,53 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
           if (k0 + n <= E.owner.size()) expect_scan_matches(E, k0, n, how);
         for (size_t n : {63, 64, 65, 129, 256}) expect_scan_matches(E, k0, n, how);
       }
+      // from within a word to within another, the ends' words changed
+      // atomically
+      for (size_t k0 : {5, 63, 64, 100})
+        for (size_t n : {1, 58, 59, 60, 200}) expect_scan_matches(E, k0, n, how, 0, true);
       expect_scan_matches(E, 0, E.owner.size(), how);
     }
     expect_scan_matches(E, 0, E.owner.size(), {Scan::kChosen}, kScanVectorMaxGrains + 1);
   }
   RecordProperty("path", scan_path_name(scan_touching_path(900)));
+}
+
+TEST(PairScan, TheWordsLeaveASpringTheirBitSaysIsZero) {
+  // the paths of 64 a word neither read nor write the spring of an entry
+  // apart whose bit is clear (it is +0 by that bit's promise; here, against
+  // it, 7, to see it untouched), and clear those whose bit is set
+  std::mt19937_64 rng(99);
+  Entries E = make_entries(rng, 400, 4, 3);
+  const std::vector<uint32_t> touching = touching_by_definition(E, 0, E.owner.size());
+  std::vector<bool> touches(E.owner.size(), false);
+  for (uint32_t k : touching) touches[k] = true;
+  size_t kept = 0, cleared = 0;
+  for (ScanPath p : {ScanPath::kWords, ScanPath::kAvx2}) {
+    if (!scan_path_supported(p)) continue;
+    SCOPED_TRACE(scan_path_name(p));
+    std::vector<double> ds(E.owner.size());
+    std::vector<uint64_t> held;
+    for (size_t k = 0; k < ds.size(); ++k) {
+      set_bit(held, k, k % 3 != 0);
+      ds[k] = k % 3 == 0 ? 7.0 : 3.0;
+    }
+    std::vector<uint32_t> sel(E.owner.size() + 8);
+    std::vector<double> sel_ds(E.owner.size() + 8);
+    scan_touching_on(p, 0, E.owner.size(), E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                     E.R.data(), ds.data(), held.data(), false, sel.data(), sel_ds.data());
+    for (size_t k = 0; k < ds.size(); ++k) {
+      if (touches[k]) continue;
+      if (k % 3 == 0) {
+        EXPECT_EQ(ds[k], 7.0) << "entry " << k;
+        ++kept;
+      } else {
+        EXPECT_EQ(ds[k], 0.0) << "entry " << k;
+        ++cleared;
+      }
+    }
+  }
+  EXPECT_GT(kept, 50u);
+  EXPECT_GT(cleared, 100u);
 }
 
 TEST(PairScan, PathsAsTheProcessorAllows) {
@@ -154,8 +233,10 @@ TEST(PairScan, PathsAsTheProcessorAllows) {
     if (!scan_path_supported(p)) {
       std::vector<uint32_t> owner = {0}, col = {1}, sel(1);
       std::vector<double> x = {0, 1}, y = {0, 0}, R = {2}, ds = {0}, sel_ds(1);
+      std::vector<uint64_t> held = {1};
       EXPECT_THROW(scan_touching_on(p, 0, 1, owner.data(), col.data(), x.data(), y.data(),
-                                    R.data(), ds.data(), sel.data(), sel_ds.data()),
+                                    R.data(), ds.data(), held.data(), false, sel.data(),
+                                    sel_ds.data()),
                    std::invalid_argument);
     }
   }
@@ -171,6 +252,56 @@ TEST(PairScan, RowsUpToTheLastGrain) {
   for (const Scan how : all_scans()) {
     expect_scan_matches(E, 0, n, how);
     expect_scan_matches(E, n - 9, 9, how);
+  }
+}
+
+TEST(PairScan, TwoThreadsScanningOneWordKeepEachOthersBits) {
+  // two threads scan the entries before and after a cut within one word,
+  // as a team's threads do at the cut between their grains, at the same
+  // moment, again and again: with the ends shared, neither loses the
+  // other's bits (a word written back whole would, now and then)
+  std::mt19937_64 rng(5);
+  const Entries E = make_entries(rng, 400, 4, 3);
+  const size_t a0 = 64 * 3 + 3, cut = 64 * 3 + 29, b1 = 64 * 3 + 61;
+  ASSERT_GT(E.owner.size(), b1);
+  const std::vector<uint32_t> want = touching_by_definition(E, 0, E.owner.size());
+  std::vector<bool> touches(E.owner.size(), false);
+  for (uint32_t k : want) touches[k] = true;
+  for (ScanPath p : {ScanPath::kWords, ScanPath::kAvx2, ScanPath::kAvx512}) {
+    if (!scan_path_supported(p)) continue;
+    SCOPED_TRACE(scan_path_name(p));
+    std::vector<double> ds(E.owner.size(), 0.0);
+    std::vector<uint64_t> held((E.owner.size() + 63) / 64);
+    std::vector<uint32_t> sel_a(64), sel_b(64);
+    std::vector<double> sel_ds_a(64), sel_ds_b(64);
+    constexpr int kRounds = 20000;
+    std::barrier sync(2);
+    const auto scan = [&](size_t k0, size_t k1, uint32_t* sel, double* sel_ds) {
+      scan_touching_on(p, k0, k1 - k0, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
+                       E.R.data(), ds.data(), held.data(), true, sel, sel_ds);
+    };
+    std::thread a([&] {
+      for (int round = 0; round < kRounds; ++round) {
+        sync.arrive_and_wait();   // the word set up
+        scan(a0, cut, sel_a.data(), sel_ds_a.data());
+        sync.arrive_and_wait();   // both done
+      }
+    });
+    int lost = 0;
+    for (int round = 0; round < kRounds; ++round) {
+      // every bit the opposite of what the scans leave, so that each
+      // scan changes its part of the word
+      held[3] = 0;
+      for (size_t k = a0; k < b1; ++k)
+        if (!touches[k] || p == ScanPath::kAvx512) held[3] ^= uint64_t{1} << (k % 64);
+      sync.arrive_and_wait();
+      scan(cut, b1, sel_b.data(), sel_ds_b.data());
+      sync.arrive_and_wait();
+      for (size_t k = a0; k < b1; ++k)
+        lost += bit(held, k) != (touches[k] || p == ScanPath::kAvx512);
+    }
+    a.join();
+    EXPECT_EQ(lost, 0) << "bits lost in " << kRounds << " rounds";
   }
 }
 
