@@ -22,17 +22,17 @@ inline uint64_t bits_from_to(size_t lo, size_t hi) {
 
 // the held bits lo .. hi - 1 of word w set to those of `bits` (the others
 // of `bits` 0); returns the bits lo .. hi - 1 the word had. A word only
-// partly the scan's is changed atomically where another thread may scan
-// its other entries at the same time (shared)
-inline uint64_t put_held(uint64_t* __restrict held, size_t w, size_t lo, size_t hi, uint64_t bits,
-                         bool shared) {
+// partly the scan's is changed atomically where it holds entries beyond
+// the thread's own, which another thread may scan at the same time
+inline uint64_t put_held(const HeldBits& h, size_t w, size_t lo, size_t hi, uint64_t bits) {
+  uint64_t* __restrict held = h.words;
   const uint64_t in = bits_from_to(lo, hi);
   if (in == ~uint64_t{0}) {
     const uint64_t was = held[w];
     held[w] = bits;
     return was;
   }
-  if (!shared) {
+  if (64 * w >= h.own_first && 64 * w + 64 <= h.own_last) {
     const uint64_t was = held[w];
     held[w] = (was & ~in) | bits;
     return was & in;
@@ -46,10 +46,10 @@ inline uint64_t put_held(uint64_t* __restrict held, size_t w, size_t lo, size_t 
 
 // every held bit of entries k0 .. k0 + n - 1 set (their springs all
 // cleared: the reference loop's and the AVX-512 path's way)
-void mark_held(uint64_t* __restrict held, size_t k0, size_t n, bool shared) {
+void mark_held(const HeldBits& held, size_t k0, size_t n) {
   for (size_t k = k0, end = k0 + n; k < end;) {
     const size_t base = k & ~size_t{63}, lo = k - base, hi = std::min<size_t>(64, end - base);
-    put_held(held, base / 64, lo, hi, bits_from_to(lo, hi), shared);
+    put_held(held, base / 64, lo, hi, bits_from_to(lo, hi));
     k = base + hi;
   }
 }
@@ -58,8 +58,8 @@ void mark_held(uint64_t* __restrict held, size_t k0, size_t n, bool shared) {
 // bits (bit q: entry base + q touches; base a multiple of 64), the springs
 // of those apart whose bit was set cleared (pair_scan.h)
 inline void settle_word(uint64_t bits, size_t base, size_t lo, size_t hi, double* __restrict ds,
-                        uint64_t* __restrict held, bool shared) {
-  for (uint64_t gone = put_held(held, base / 64, lo, hi, bits, shared) & ~bits; gone != 0;
+                        const HeldBits& held) {
+  for (uint64_t gone = put_held(held, base / 64, lo, hi, bits) & ~bits; gone != 0;
        gone &= gone - 1)
     ds[base + static_cast<size_t>(__builtin_ctzll(gone))] = 0.0;
 }
@@ -68,7 +68,7 @@ inline void settle_word(uint64_t bits, size_t base, size_t lo, size_t hi, double
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
-                            double* __restrict ds, uint64_t* __restrict held, bool shared_ends,
+                            double* __restrict ds, const HeldBits& held,
                             uint32_t* __restrict sel, double* __restrict sel_ds) {
   size_t t = 0;
   for (size_t q = 0; q < n; ++q) {
@@ -79,7 +79,7 @@ size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* __restrict owne
     t += !(dx * dx + dy * dy >= r * r);
   }
   for (size_t q = 0; q < n; ++q) ds[k0 + q] = 0.0;
-  mark_held(held, k0, n, shared_ends);
+  mark_held(held, k0, n);
   return t;
 }
 
@@ -113,7 +113,7 @@ inline size_t take_word(uint64_t bits, size_t kq, size_t t, const double* __rest
 size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owner,
                             const uint32_t* __restrict col, const double* __restrict x,
                             const double* __restrict y, const double* __restrict R,
-                            double* __restrict ds, uint64_t* __restrict held, bool shared_ends,
+                            double* __restrict ds, const HeldBits& held,
                             uint32_t* __restrict sel, double* __restrict sel_ds) {
   // the entries of each word of 64 (entries 64 w .. 64 w + 63; the first
   // and last words may be the scan's in part) tested into its bits, with
@@ -124,7 +124,7 @@ size_t scan_touching_masked(size_t k0, size_t n, const uint32_t* __restrict owne
     const size_t base = k & ~size_t{63}, lo = k - base, hi = std::min<size_t>(64, end - base);
     const uint64_t bits = test_into_word(base, lo, hi, owner, col, x, y, R);
     t = take_word(bits, base, t, ds, sel, sel_ds);
-    settle_word(bits, base, lo, hi, ds, held, shared_ends);
+    settle_word(bits, base, lo, hi, ds, held);
     k = base + hi;
   }
   return t;
@@ -148,7 +148,7 @@ __attribute__((target("avx2"), always_inline)) inline __m256d four(const double*
 __attribute__((target("avx2"))) size_t scan_avx2(
     size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
-    double* __restrict ds, uint64_t* __restrict held, bool shared_ends, uint32_t* __restrict sel,
+    double* __restrict ds, const HeldBits& held, uint32_t* __restrict sel,
     double* __restrict sel_ds) {
   size_t t = 0;
   for (size_t k1 = k0, end = k0 + n; k1 < end;) {
@@ -169,7 +169,7 @@ __attribute__((target("avx2"))) size_t scan_avx2(
     }
     bits |= test_into_word(kq, q, m, owner, col, x, y, R);
     t = take_word(bits, kq, t, ds, sel, sel_ds);
-    settle_word(bits, kq, lo, m, ds, held, shared_ends);
+    settle_word(bits, kq, lo, m, ds, held);
     k1 = kq + m;
   }
   return t;
@@ -178,11 +178,11 @@ __attribute__((target("avx2"))) size_t scan_avx2(
 __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     size_t k0, size_t n, const uint32_t* __restrict owner, const uint32_t* __restrict col,
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
-    double* __restrict ds, uint64_t* __restrict held, bool shared_ends, uint32_t* __restrict sel,
+    double* __restrict ds, const HeldBits& held, uint32_t* __restrict sel,
     double* __restrict sel_ds) {
   // (every scanned spring cleared and every entry marked, as the reference
   // loop does: the lists this path takes stay in the caches)
-  mark_held(held, k0, n, shared_ends);
+  mark_held(held, k0, n);
   size_t t = 0, q = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
@@ -276,36 +276,34 @@ ScanPath scan_touching_path(size_t grains) {
 namespace {
 // the scan on a path this processor and build take
 size_t scan_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-               const double* x, const double* y, const double* R, double* ds, uint64_t* held,
-               bool shared_ends, uint32_t* sel, double* sel_ds) {
+               const double* x, const double* y, const double* R, double* ds, const HeldBits& held,
+               uint32_t* sel, double* sel_ds) {
   switch (path) {
 #if defined(HOPPER_SCAN_VECTOR)
     case ScanPath::kAvx512:
-      return scan_avx512(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
+      return scan_avx512(k0, n, owner, col, x, y, R, ds, held, sel, sel_ds);
     case ScanPath::kAvx2:
-      return scan_avx2(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
+      return scan_avx2(k0, n, owner, col, x, y, R, ds, held, sel, sel_ds);
 #endif
     default:
-      return scan_touching_masked(k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
+      return scan_touching_masked(k0, n, owner, col, x, y, R, ds, held, sel, sel_ds);
   }
 }
 }  // namespace
 
 size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
                         const uint32_t* col, const double* x, const double* y, const double* R,
-                        double* ds, uint64_t* held, bool shared_ends, uint32_t* sel,
-                        double* sel_ds) {
+                        double* ds, const HeldBits& held, uint32_t* sel, double* sel_ds) {
   if (!scan_path_supported(path))
     throw std::invalid_argument(std::string("pair scan path ") + scan_path_name(path) +
                                 ": not supported by this processor or build");
-  return scan_on(path, k0, n, owner, col, x, y, R, ds, held, shared_ends, sel, sel_ds);
+  return scan_on(path, k0, n, owner, col, x, y, R, ds, held, sel, sel_ds);
 }
 
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-                     const double* x, const double* y, const double* R, double* ds, uint64_t* held,
-                     bool shared_ends, uint32_t* sel, double* sel_ds) {
-  return scan_on(scan_touching_path(grains), k0, n, owner, col, x, y, R, ds, held, shared_ends,
-                 sel, sel_ds);
+                     const double* x, const double* y, const double* R, double* ds, const HeldBits& held,
+                     uint32_t* sel, double* sel_ds) {
+  return scan_on(scan_touching_path(grains), k0, n, owner, col, x, y, R, ds, held, sel, sel_ds);
 }
 
 }  // namespace hopper

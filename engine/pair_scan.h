@@ -14,9 +14,10 @@
 // bits to the entries that touch: so the springs of the many entries that
 // stay apart are neither read nor written, step after step (a new list
 // marks all its entries: NeighborList::held). The reference loop and the
-// AVX-512 path clear all n springs and set all n bits. With shared_ends,
-// the words at the two ends of the scan, which may hold entries that
-// another thread scans at the same time, are changed atomically. Three
+// AVX-512 path clear all n springs and set all n bits. A word that holds
+// entries beyond those the scanning thread alone scans (HeldBits) is
+// changed atomically: on a team, the words at the cuts between the
+// threads' entries. Three
 // paths (ScanPath), the result the same bits on every one: on a processor
 // with AVX-512, in a list of up to kScanVectorMaxGrains grains, the entries
 // are tested eight at a time, the partners gathered; elsewhere 64 entries
@@ -39,20 +40,29 @@ namespace hopper {
 // scan_touching() takes the words of 64 for lists of more grains than this.
 constexpr size_t kScanVectorMaxGrains = 100000;
 
+// the held bits of the list's entries (entry k: bit k % 64 of word k / 64,
+// NeighborList::held), and the entries [own_first, own_last) that the
+// scanning thread alone scans in this force phase: a word with entries
+// beyond them may be another thread's too, and is changed atomically
+struct HeldBits {
+  uint64_t* words;
+  size_t own_first = 0, own_last = SIZE_MAX;
+};
+
 // Returns how many entries touch; `grains` is the number of grains of the
 // list the entries belong to. `sel` and `sel_ds` have room for n (the
 // vector path writes whole groups of eight, past the last entry it keeps
 // but never past n).
 size_t scan_touching(size_t grains, size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
-                     const double* x, const double* y, const double* R, double* ds, uint64_t* held,
-                     bool shared_ends, uint32_t* sel, double* sel_ds);
+                     const double* x, const double* y, const double* R, double* ds,
+                     const HeldBits& held, uint32_t* sel, double* sel_ds);
 
 // the same, one entry at a time, each stored as it is tested, every
 // scanned spring cleared and every bit set (the reference the tests
 // compare with)
 size_t scan_touching_scalar(size_t k0, size_t n, const uint32_t* owner, const uint32_t* col,
                             const double* x, const double* y, const double* R, double* ds,
-                            uint64_t* held, bool shared_ends, uint32_t* sel, double* sel_ds);
+                            const HeldBits& held, uint32_t* sel, double* sel_ds);
 
 enum class ScanPath {
   kWords,    // 64 entries into a word, one at a time
@@ -71,7 +81,6 @@ const char* scan_path_name(ScanPath path);
 // otherwise
 size_t scan_touching_on(ScanPath path, size_t k0, size_t n, const uint32_t* owner,
                         const uint32_t* col, const double* x, const double* y, const double* R,
-                        double* ds, uint64_t* held, bool shared_ends, uint32_t* sel,
-                        double* sel_ds);
+                        double* ds, const HeldBits& held, uint32_t* sel, double* sel_ds);
 
 }  // namespace hopper

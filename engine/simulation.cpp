@@ -559,7 +559,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
   const auto at = [&group](size_t i) { return kSums ? i - group : i; };
   double* __restrict alpha = g_.alpha.data();
   double* __restrict pds = L.ds.data();
-  uint64_t* __restrict held = L.held.data();
+  const HeldBits held{L.held.data(), L.row[begin], L.row[end]};
   const uint32_t* __restrict tpos = L.tpos.data();
   double* __restrict tf = L.tf.data();
   double* __restrict tt = L.tt.data();
@@ -708,13 +708,12 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
 
     // (in chunks that end at multiples of 64 entries but the block's last,
     // so that only a block's first and last words of held bits are the
-    // scan's in part; those of the thread's first and last entries may be
-    // another thread's too)
-    const size_t k_end = L.row[be], k_first = L.row[begin], k_last = L.row[end];
+    // scan's in part; the thread alone scans its rows' entries)
+    const size_t k_end = L.row[be];
     for (size_t k0 = L.row[bb]; k0 < k_end;) {
       const size_t k1 = std::min(k_end, (k0 & ~size_t{63}) + kChunk);
-      collect(scan_touching(g_.size(), k0, k1 - k0, owner, col, x, y, pR, pds, held,
-                            k0 == k_first || k1 == k_last, sel + waiting, sds + waiting),
+      collect(scan_touching(g_.size(), k0, k1 - k0, owner, col, x, y, pR, pds, held, sel + waiting,
+                            sds + waiting),
               pair_batch);
       k0 = k1;
     }

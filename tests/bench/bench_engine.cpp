@@ -175,13 +175,13 @@ void BM_PairScan(benchmark::State& state) {
       const size_t m = std::min<size_t>(256, n - k0);
       touching += scalar ? hopper::scan_touching_scalar(k0, m, owner.data(), col.data(), x.data(),
                                                          y.data(), R.data(), ds.data(),
-                                                         held.data(), false, sel.data(), sel_ds.data())
+                                                         {held.data()}, sel.data(), sel_ds.data())
                          : chosen ? hopper::scan_touching(kGrains, k0, m, owner.data(), col.data(),
                                                           x.data(), y.data(), R.data(), ds.data(),
-                                                          held.data(), false, sel.data(), sel_ds.data())
+                                                          {held.data()}, sel.data(), sel_ds.data())
                                   : hopper::scan_touching_on(path, k0, m, owner.data(), col.data(),
                                                              x.data(), y.data(), R.data(),
-                                                             ds.data(), held.data(), false, sel.data(),
+                                                             ds.data(), {held.data()}, sel.data(),
                                                              sel_ds.data());
     }
     benchmark::DoNotOptimize(touching);

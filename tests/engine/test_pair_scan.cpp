@@ -93,7 +93,6 @@ std::vector<Scan> all_scans() {
 
 // scan_touching told the list has `grains` grains (above
 // kScanVectorMaxGrains: not the AVX-512 path)
-// (the ends' words changed atomically or not: the same result)
 bool marks_all(Scan how, size_t grains) {
   return how.kind == Scan::kScalar ||
          (how.kind == Scan::kPath ? how.path : scan_touching_path(grains)) == ScanPath::kAvx512;
@@ -104,18 +103,22 @@ void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t
   if (grains == 0) grains = E.x.size();
   std::vector<double> ds = E.ds;
   std::vector<uint64_t> held = E.held;
+  // (shared: the scan's own entries are k0 .. k0 + n - 1 alone, and the
+  // words at its ends changed atomically)
+  const HeldBits heldbits =
+      shared ? HeldBits{held.data(), k0, k0 + n} : HeldBits{held.data()};
   std::vector<uint32_t> sel(n + 8, 0xDEADBEEF);
   std::vector<double> sel_ds(n + 8, -99.0);
   const size_t t =
       how.kind == Scan::kScalar
           ? scan_touching_scalar(k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                                 E.R.data(), ds.data(), held.data(), shared, sel.data(),
+                                 E.R.data(), ds.data(), heldbits, sel.data(),
                                  sel_ds.data())
       : how.kind == Scan::kChosen
           ? scan_touching(grains, k0, n, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                          E.R.data(), ds.data(), held.data(), shared, sel.data(), sel_ds.data())
+                          E.R.data(), ds.data(), heldbits, sel.data(), sel_ds.data())
           : scan_touching_on(how.path, k0, n, E.owner.data(), E.col.data(), E.x.data(),
-                             E.y.data(), E.R.data(), ds.data(), held.data(), shared, sel.data(),
+                             E.y.data(), E.R.data(), ds.data(), heldbits, sel.data(),
                              sel_ds.data());
   SCOPED_TRACE(how.kind == Scan::kScalar   ? "the reference loop"
                : how.kind == Scan::kChosen ? "scan_touching"
@@ -201,7 +204,7 @@ TEST(PairScan, TheWordsLeaveASpringTheirBitSaysIsZero) {
     std::vector<uint32_t> sel(E.owner.size() + 8);
     std::vector<double> sel_ds(E.owner.size() + 8);
     scan_touching_on(p, 0, E.owner.size(), E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                     E.R.data(), ds.data(), held.data(), false, sel.data(), sel_ds.data());
+                     E.R.data(), ds.data(), {held.data()}, sel.data(), sel_ds.data());
     for (size_t k = 0; k < ds.size(); ++k) {
       if (touches[k]) continue;
       if (k % 3 == 0) {
@@ -235,7 +238,7 @@ TEST(PairScan, PathsAsTheProcessorAllows) {
       std::vector<double> x = {0, 1}, y = {0, 0}, R = {2}, ds = {0}, sel_ds(1);
       std::vector<uint64_t> held = {1};
       EXPECT_THROW(scan_touching_on(p, 0, 1, owner.data(), col.data(), x.data(), y.data(),
-                                    R.data(), ds.data(), held.data(), false, sel.data(),
+                                    R.data(), ds.data(), {held.data()}, sel.data(),
                                     sel_ds.data()),
                    std::invalid_argument);
     }
@@ -258,7 +261,7 @@ TEST(PairScan, RowsUpToTheLastGrain) {
 TEST(PairScan, TwoThreadsScanningOneWordKeepEachOthersBits) {
   // two threads scan the entries before and after a cut within one word,
   // as a team's threads do at the cut between their grains, at the same
-  // moment, again and again: with the ends shared, neither loses the
+  // moment, again and again: each its own entries, neither loses the
   // other's bits (a word written back whole would, now and then)
   std::mt19937_64 rng(5);
   const Entries E = make_entries(rng, 400, 4, 3);
@@ -278,7 +281,7 @@ TEST(PairScan, TwoThreadsScanningOneWordKeepEachOthersBits) {
     std::barrier sync(2);
     const auto scan = [&](size_t k0, size_t k1, uint32_t* sel, double* sel_ds) {
       scan_touching_on(p, k0, k1 - k0, E.owner.data(), E.col.data(), E.x.data(), E.y.data(),
-                       E.R.data(), ds.data(), held.data(), true, sel, sel_ds);
+                       E.R.data(), ds.data(), {held.data(), k0, k1}, sel, sel_ds);
     };
     std::thread a([&] {
       for (int round = 0; round < kRounds; ++round) {
