@@ -151,26 +151,26 @@ __attribute__((target("avx2"))) size_t scan_avx2(
     double* __restrict ds, const HeldBits& held, uint32_t* __restrict sel,
     double* __restrict sel_ds) {
   size_t t = 0;
-  for (size_t k1 = k0, end = k0 + n; k1 < end;) {
-    const size_t kq = k1 & ~size_t{63}, lo = k1 - kq, m = std::min<size_t>(64, end - kq);
+  for (size_t k = k0, end = k0 + n; k < end;) {
+    const size_t kq = k & ~size_t{63}, lo = k - kq, hi = std::min<size_t>(64, end - kq);
     uint64_t bits = 0;
     size_t q = lo;
-    for (; q + 4 <= m; q += 4) {
-      const size_t k = kq + q;
-      const uint32_t i0 = owner[k], i1 = owner[k + 1], i2 = owner[k + 2], i3 = owner[k + 3];
-      const uint32_t j0 = col[k], j1 = col[k + 1], j2 = col[k + 2], j3 = col[k + 3];
+    for (; q + 4 <= hi; q += 4) {
+      const size_t kk = kq + q;
+      const uint32_t i0 = owner[kk], i1 = owner[kk + 1], i2 = owner[kk + 2], i3 = owner[kk + 3];
+      const uint32_t j0 = col[kk], j1 = col[kk + 1], j2 = col[kk + 2], j3 = col[kk + 3];
       const __m256d dx = _mm256_sub_pd(four(x, j0, j1, j2, j3), four(x, i0, i1, i2, i3));
       const __m256d dy = _mm256_sub_pd(four(y, j0, j1, j2, j3), four(y, i0, i1, i2, i3));
-      const __m256d r = _mm256_loadu_pd(R + k);
+      const __m256d r = _mm256_loadu_pd(R + kk);
       const __m256d d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
       // !(d2 >= r²): "not greater or equal", true where unordered too
       const int touch = _mm256_movemask_pd(_mm256_cmp_pd(d2, _mm256_mul_pd(r, r), _CMP_NGE_UQ));
       bits |= static_cast<uint64_t>(touch) << q;
     }
-    bits |= test_into_word(kq, q, m, owner, col, x, y, R);
+    bits |= test_into_word(kq, q, hi, owner, col, x, y, R);
     t = take_word(bits, kq, t, ds, sel, sel_ds);
-    settle_word(bits, kq, lo, m, ds, held);
-    k1 = kq + m;
+    settle_word(bits, kq, lo, hi, ds, held);
+    k = kq + hi;
   }
   return t;
 }
