@@ -180,9 +180,6 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
     double* __restrict ds, const HeldBits& held, uint32_t* __restrict sel,
     double* __restrict sel_ds) {
-  // (every scanned spring cleared and every entry marked, as the reference
-  // loop does: the lists this path takes stay in the caches)
-  mark_held(held, k0, n);
   size_t t = 0, q = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
@@ -221,15 +218,11 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
     t += static_cast<size_t>(__builtin_popcount(m));
   }
-  for (; q < n; ++q) {
-    const uint32_t k = static_cast<uint32_t>(k0 + q), i = owner[k], j = col[k];
-    const double dx = x[j] - x[i], dy = y[j] - y[i], r = R[k];
-    sel[t] = k;
-    sel_ds[t] = ds[k];
-    ds[k] = 0.0;
-    t += !(dx * dx + dy * dy >= r * r);
-  }
-  return t;
+  // (every scanned spring cleared and every entry marked, as the reference
+  // loop does for the rest: the lists this path takes stay in the caches)
+  mark_held(held, k0, q);
+  return t + scan_touching_scalar(k0 + q, n - q, owner, col, x, y, R, ds, held, sel + t,
+                                  sel_ds + t);
 }
 const bool g_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 const bool g_avx2 = __builtin_cpu_supports("avx2");
