@@ -45,7 +45,7 @@ inline uint64_t put_held(const HeldBits& h, size_t w, size_t lo, size_t hi, uint
 }
 
 // every held bit of entries k0 .. k0 + n - 1 set (their springs all
-// cleared: the reference loop's and the AVX-512 path's way)
+// cleared: the reference loop's way)
 void mark_held(const HeldBits& held, size_t k0, size_t n) {
   for (size_t k = k0, end = k0 + n; k < end;) {
     const size_t base = k & ~size_t{63}, lo = k - base, hi = std::min<size_t>(64, end - base);
@@ -180,49 +180,59 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
     const double* __restrict x, const double* __restrict y, const double* __restrict R,
     double* __restrict ds, const HeldBits& held, uint32_t* __restrict sel,
     double* __restrict sel_ds) {
-  size_t t = 0, q = 0;
+  size_t t = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
-  for (; q + 8 <= n; q += 8) {
-    const size_t k = k0 + q;
-    const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner + k));
-    const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + k));
-    // the row grains: ascending, eight entries mostly over a few rows, so
-    // loaded as one run of at most eight grains and permuted into place;
-    // the partners gathered
-    const uint32_t i0 = owner[k], span = owner[k + 7] - i0;
-    __m512d xi, yi;
-    if (span < 8) {
-      const __mmask8 run = static_cast<__mmask8>((2u << span) - 1u);
-      // (the masked forms throughout: GCC 12's plain ones read an
-      // undefined source)
-      const __m512i to = _mm512_maskz_cvtepu32_epi64(
-          0xFF, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
-      xi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, x + i0));
-      yi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, y + i0));
-    } else {
-      xi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, x, 8);
-      yi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, y, 8);
+  // word by word (entries kq .. kq + 63, the first and last words the
+  // scan's in part), eight entries at a time, the touching ones appended
+  // as each eight is tested (their springs alone read), the last few of a
+  // word one at a time
+  for (size_t k = k0, end = k0 + n; k < end;) {
+    const size_t kq = k & ~size_t{63}, lo = k - kq, hi = std::min<size_t>(64, end - kq);
+    uint64_t bits = 0;
+    size_t q = lo;
+    for (; q + 8 <= hi; q += 8) {
+      const size_t kk = kq + q;
+      const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner + kk));
+      const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + kk));
+      // the row grains: ascending, eight entries mostly over a few rows,
+      // so loaded as one run of at most eight grains and permuted into
+      // place; the partners gathered
+      const uint32_t i0 = owner[kk], span = owner[kk + 7] - i0;
+      __m512d xi, yi;
+      if (span < 8) {
+        const __mmask8 run = static_cast<__mmask8>((2u << span) - 1u);
+        // (the masked forms throughout: GCC 12's plain ones read an
+        // undefined source)
+        const __m512i to = _mm512_maskz_cvtepu32_epi64(
+            0xFF, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
+        xi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, x + i0));
+        yi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, y + i0));
+      } else {
+        xi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, x, 8);
+        yi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, y, 8);
+      }
+      const __m512d xj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, x, 8);
+      const __m512d yj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, y, 8);
+      const __m512d dx = _mm512_sub_pd(xj, xi), dy = _mm512_sub_pd(yj, yi);
+      const __m512d r = _mm512_loadu_pd(R + kk);
+      const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+      // !(d2 >= r²): "not greater or equal", true where unordered too
+      const __mmask8 m = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(r, r), _CMP_NGE_UQ);
+      const __m512d s = _mm512_maskz_loadu_pd(m, ds + kk);
+      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(kk)), lane);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(sel + t),
+                          _mm256_maskz_compress_epi32(m, idx));
+      _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
+      t += static_cast<size_t>(__builtin_popcount(m));
+      bits |= static_cast<uint64_t>(m) << q;
     }
-    const __m512d xj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, x, 8);
-    const __m512d yj = _mm512_mask_i32gather_pd(zero, 0xFF, vj, y, 8);
-    const __m512d dx = _mm512_sub_pd(xj, xi), dy = _mm512_sub_pd(yj, yi);
-    const __m512d r = _mm512_loadu_pd(R + k);
-    const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    // !(d2 >= r²): "not greater or equal", true where unordered too
-    const __mmask8 m = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(r, r), _CMP_NGE_UQ);
-    const __m512d s = _mm512_loadu_pd(ds + k);
-    _mm512_storeu_pd(ds + k, zero);
-    const __m256i kk = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lane);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(sel + t), _mm256_maskz_compress_epi32(m, kk));
-    _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
-    t += static_cast<size_t>(__builtin_popcount(m));
+    const uint64_t rest = test_into_word(kq, q, hi, owner, col, x, y, R);
+    t = take_word(rest, kq, t, ds, sel, sel_ds);
+    settle_word(bits | rest, kq, lo, hi, ds, held);
+    k = kq + hi;
   }
-  // (every scanned spring cleared and every entry marked, as the reference
-  // loop does for the rest: the lists this path takes stay in the caches)
-  mark_held(held, k0, q);
-  return t + scan_touching_scalar(k0 + q, n - q, owner, col, x, y, R, ds, held, sel + t,
-                                  sel_ds + t);
+  return t;
 }
 const bool g_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
 const bool g_avx2 = __builtin_cpu_supports("avx2");

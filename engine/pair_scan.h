@@ -9,20 +9,21 @@
 // once: no force, spring reset; the touching ones get theirs back from the
 // law). `held` marks, a bit an entry (entry k: bit k % 64 of word k / 64),
 // the springs that may be other than +0: a clear bit promises a spring of
-// +0 (the entry was apart at its last scan). The paths of 64 a word clear
-// only the springs of the entries apart whose bit is set, then set the n
-// bits to the entries that touch: so the springs of the many entries that
-// stay apart are neither read nor written, step after step (a new list
-// marks all its entries: NeighborList::held). The reference loop and the
-// AVX-512 path clear all n springs and set all n bits. A word that holds
+// +0 (the entry was apart at its last scan). The three paths clear only
+// the springs of the entries apart whose bit is set, then set the n bits
+// to the entries that touch: so the springs of the many entries that stay
+// apart are neither read nor written, step after step (a new list marks
+// all its entries: NeighborList::held). The reference loop clears all n
+// springs and sets all n bits. A word that holds
 // entries beyond those the scanning thread alone scans (HeldBits) is
 // changed atomically: on a team, the words at the cuts between the
 // threads' entries. Three
 // paths (ScanPath), the result the same bits on every one: on a processor
 // with AVX-512, in a list of up to kScanVectorMaxGrains grains, the entries
-// are tested eight at a time, the partners gathered; elsewhere 64 entries
-// are tested into the bits of a word before the touching ones are taken
-// from its set bits, with AVX2 four at a time (the grains' coordinates
+// are tested eight at a time, the partners gathered, the touching ones
+// taken from each eight's mask; elsewhere 64 entries are tested into the
+// bits of a word before the touching ones are taken from its set bits,
+// with AVX2 four at a time (the grains' coordinates
 // loaded one by one into the vectors: AVX2's gathers were slower there),
 // else one at a time (a loop that stores each entry as it tests it, at a
 // place that waits on the tests before, ran at less than half the speed on
@@ -36,7 +37,7 @@ namespace hopper {
 
 // The vector path pays while the grains' arrays and the list stay in the
 // caches; past some 100,000 grains, where they come from memory, the scalar
-// loop was faster on the machine measured (docs/performance.md), and
+// loop was faster on the machines measured (docs/performance.md), and
 // scan_touching() takes the words of 64 for lists of more grains than this.
 constexpr size_t kScanVectorMaxGrains = 100000;
 

@@ -91,12 +91,9 @@ std::vector<Scan> all_scans() {
   return v;
 }
 
-// scan_touching told the list has `grains` grains (above
-// kScanVectorMaxGrains: not the AVX-512 path)
-bool marks_all(Scan how, size_t grains) {
-  return how.kind == Scan::kScalar ||
-         (how.kind == Scan::kPath ? how.path : scan_touching_path(grains)) == ScanPath::kAvx512;
-}
+// the reference loop sets every bit it scans; the paths, those of the
+// entries that touch
+bool marks_all(Scan how) { return how.kind == Scan::kScalar; }
 
 void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t grains = 0,
                          bool shared = false) {
@@ -130,11 +127,11 @@ void expect_scan_matches(const Entries& E, size_t k0, size_t n, Scan how, size_t
     EXPECT_EQ(sel_ds[q], E.ds[want[q]]) << "spring of entry " << want[q];
   }
   // scanned: the entries apart hold +0, their bits clear (the reference
-  // and AVX-512: set); those touching keep their springs or hold +0 (the
+  // loop's: set); those touching keep their springs or hold +0 (the
   // law writes them next), their bits set; outside the scan nothing changes
   std::vector<bool> touches(ds.size(), false);
   for (uint32_t k : want) touches[k] = true;
-  const bool all = marks_all(how, grains);
+  const bool all = marks_all(how);
   for (size_t k = 0; k < ds.size(); ++k) {
     if (k >= k0 && k < k0 + n && !touches[k]) {
       EXPECT_EQ(ds[k], 0.0) << "spring of scanned entry " << k << " apart not cleared";
@@ -183,7 +180,7 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
 }
 
 TEST(PairScan, TheWordsLeaveASpringTheirBitSaysIsZero) {
-  // the paths of 64 a word neither read nor write the spring of an entry
+  // the paths neither read nor write the spring of an entry
   // apart whose bit is clear (it is +0 by that bit's promise; here, against
   // it, 7, to see it untouched), and clear those whose bit is set
   std::mt19937_64 rng(99);
@@ -192,7 +189,7 @@ TEST(PairScan, TheWordsLeaveASpringTheirBitSaysIsZero) {
   std::vector<bool> touches(E.owner.size(), false);
   for (uint32_t k : touching) touches[k] = true;
   size_t kept = 0, cleared = 0;
-  for (ScanPath p : {ScanPath::kWords, ScanPath::kAvx2}) {
+  for (ScanPath p : {ScanPath::kWords, ScanPath::kAvx2, ScanPath::kAvx512}) {
     if (!scan_path_supported(p)) continue;
     SCOPED_TRACE(scan_path_name(p));
     std::vector<double> ds(E.owner.size());
@@ -296,12 +293,12 @@ TEST(PairScan, TwoThreadsScanningOneWordKeepEachOthersBits) {
       // scan changes its part of the word
       held[3] = 0;
       for (size_t k = a0; k < b1; ++k)
-        if (!touches[k] || p == ScanPath::kAvx512) held[3] ^= uint64_t{1} << (k % 64);
+        if (!touches[k]) held[3] ^= uint64_t{1} << (k % 64);
       sync.arrive_and_wait();
       scan(cut, b1, sel_b.data(), sel_ds_b.data());
       sync.arrive_and_wait();
       for (size_t k = a0; k < b1; ++k)
-        lost += bit(held, k) != (touches[k] || p == ScanPath::kAvx512);
+        lost += bit(held, k) != touches[k];
     }
     a.join();
     EXPECT_EQ(lost, 0) << "bits lost in " << kRounds << " rounds";
