@@ -183,16 +183,21 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
   size_t t = 0;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m512d zero = _mm512_setzero_pd();
-  // word by word (entries kq .. kq + 63, the first and last words the
-  // scan's in part), eight entries at a time, the touching ones appended
-  // as each eight is tested (their springs alone read), the last few of a
-  // word one at a time
-  for (size_t k = k0, end = k0 + n; k < end;) {
-    const size_t kq = k & ~size_t{63}, lo = k - kq, hi = std::min<size_t>(64, end - kq);
-    uint64_t bits = 0;
-    size_t q = lo;
-    for (; q + 8 <= hi; q += 8) {
-      const size_t kk = kq + q;
+  // in runs of 256 entries: eight at a time, the touching ones appended
+  // as each eight is tested, its mask kept as a byte of the run's bits
+  // (bit q: entry kr + q; x86-64 is little-endian, so byte g holds bits
+  // 8 g .. 8 g + 7), the last few one at a time; then the run's bits
+  // put in the list's words, the springs of the contacts ended cleared
+  // (settle_word). (Words of 64 tested one after the other, their bits put
+  // as each was done, ran at 0.93 × this speed on the AVX-512 processor
+  // measured: docs/performance.md)
+  for (size_t r0 = 0; r0 < n; r0 += 256) {
+    const size_t rn = std::min<size_t>(256, n - r0), kr = k0 + r0;
+    uint64_t run[5] = {0, 0, 0, 0, 0};
+    uint8_t* mk = reinterpret_cast<uint8_t*>(run);
+    size_t q = 0;
+    for (; q + 8 <= rn; q += 8) {
+      const size_t kk = kr + q;
       const __m256i vi = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner + kk));
       const __m256i vj = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(col + kk));
       // the row grains: ascending, eight entries mostly over a few rows,
@@ -201,13 +206,13 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
       const uint32_t i0 = owner[kk], span = owner[kk + 7] - i0;
       __m512d xi, yi;
       if (span < 8) {
-        const __mmask8 run = static_cast<__mmask8>((2u << span) - 1u);
+        const __mmask8 rr = static_cast<__mmask8>((2u << span) - 1u);
         // (the masked forms throughout: GCC 12's plain ones read an
         // undefined source)
         const __m512i to = _mm512_maskz_cvtepu32_epi64(
             0xFF, _mm256_sub_epi32(vi, _mm256_set1_epi32(static_cast<int>(i0))));
-        xi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, x + i0));
-        yi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(run, y + i0));
+        xi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(rr, x + i0));
+        yi = _mm512_maskz_permutexvar_pd(0xFF, to, _mm512_maskz_loadu_pd(rr, y + i0));
       } else {
         xi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, x, 8);
         yi = _mm512_mask_i32gather_pd(zero, 0xFF, vi, y, 8);
@@ -219,18 +224,37 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
       const __m512d d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
       // !(d2 >= r²): "not greater or equal", true where unordered too
       const __mmask8 m = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(r, r), _CMP_NGE_UQ);
-      const __m512d s = _mm512_maskz_loadu_pd(m, ds + kk);
+      // (all eight springs loaded, those of the touching ones kept: the
+      // lists this path takes stay in the caches)
+      const __m512d s = _mm512_loadu_pd(ds + kk);
       const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(kk)), lane);
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(sel + t),
                           _mm256_maskz_compress_epi32(m, idx));
       _mm512_storeu_pd(sel_ds + t, _mm512_maskz_compress_pd(m, s));
       t += static_cast<size_t>(__builtin_popcount(m));
-      bits |= static_cast<uint64_t>(m) << q;
+      mk[q / 8] = m;
     }
-    const uint64_t rest = test_into_word(kq, q, hi, owner, col, x, y, R);
-    t = take_word(rest, kq, t, ds, sel, sel_ds);
-    settle_word(bits | rest, kq, lo, hi, ds, held);
-    k = kq + hi;
+    // the last few one at a time, into the run's bits
+    for (; q < rn; ++q) {
+      const size_t k = kr + q;
+      const uint32_t i = owner[k], j = col[k];
+      const double dx = x[j] - x[i], dy = y[j] - y[i], rr = R[k];
+      const bool touch = !(dx * dx + dy * dy >= rr * rr);
+      sel[t] = static_cast<uint32_t>(k);
+      sel_ds[t] = ds[k];
+      t += touch;
+      run[q / 64] |= static_cast<uint64_t>(touch) << (q % 64);
+    }
+    // the run's bits word by word of the list's words
+    for (size_t k = kr, end = kr + rn; k < end;) {
+      const size_t kq = k & ~size_t{63}, lo = k - kq, hi = std::min<size_t>(64, end - kq);
+      const size_t off = k - kr, w = off / 64, b = off % 64;
+      uint64_t bits = run[w] >> b;
+      if (b != 0) bits |= run[w + 1] << (64 - b);
+      bits = (bits << lo) & bits_from_to(lo, hi);
+      settle_word(bits, kq, lo, hi, ds, held);
+      k = kq + hi;
+    }
   }
   return t;
 }
