@@ -189,8 +189,8 @@ __attribute__((target("avx512f,avx512vl"))) size_t scan_avx512(
   // 8 g .. 8 g + 7), the last few one at a time; then the run's bits
   // put in the list's words, the springs of the contacts ended cleared
   // (settle_word). (Words of 64 tested one after the other, their bits put
-  // as each was done, ran at 0.93 × this speed on the AVX-512 processor
-  // measured: docs/performance.md)
+  // as each was done, ran at 0.95 × this speed in BM_PairScan on the
+  // AVX-512 processor measured: docs/performance.md)
   for (size_t r0 = 0; r0 < n; r0 += 256) {
     const size_t rn = std::min<size_t>(256, n - r0), kr = k0 + r0;
     uint64_t run[5] = {0, 0, 0, 0, 0};
