@@ -12,9 +12,11 @@
 // +0 (the entry was apart at its last scan). The three paths clear only
 // the springs of the entries apart whose bit is set, then set the n bits
 // to the entries that touch: so the springs of the many entries that stay
-// apart are neither read nor written, step after step (a new list marks
-// all its entries: NeighborList::held). The reference loop clears all n
-// springs and sets all n bits. A word that holds
+// apart are not written, step after step, and on the paths of 64 a word
+// not even read (the AVX-512 path loads eight at a time and keeps those
+// of the touching ones); a new list marks all its entries
+// (NeighborList::held). The reference loop clears all n springs and sets
+// all n bits. A word that holds
 // entries beyond those the scanning thread alone scans (HeldBits) is
 // changed atomically: on a team, the words at the cuts between the
 // threads' entries. Three

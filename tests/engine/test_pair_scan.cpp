@@ -180,9 +180,9 @@ TEST(PairScan, FindsTheTouchingPairsAsTheLawTestsThem) {
 }
 
 TEST(PairScan, TheWordsLeaveASpringTheirBitSaysIsZero) {
-  // the paths neither read nor write the spring of an entry
-  // apart whose bit is clear (it is +0 by that bit's promise; here, against
-  // it, 7, to see it untouched), and clear those whose bit is set
+  // the paths never write the spring of an entry apart whose bit is
+  // clear (it is +0 by that bit's promise; here, against it, 7, to see it
+  // untouched), and clear those whose bit is set
   std::mt19937_64 rng(99);
   Entries E = make_entries(rng, 400, 4, 3);
   const std::vector<uint32_t> touching = touching_by_definition(E, 0, E.owner.size());
