@@ -25,7 +25,73 @@ struct BenchArgs {
   std::vector<std::string> sets;
   int repeats = 3;
   bool curve = false;
+  bool phases = false;
 };
+
+// --phases: where the timed runs' time went, every round of a size and
+// thread count added up (Simulation::PhaseTimes)
+struct PhaseSum {
+  double wall_s = 0;
+  int64_t steps = 0;
+  Simulation::PhaseTimes t;
+  void add(const BenchResult& r, const Simulation::PhaseTimes& p) {
+    wall_s += r.wall_s;
+    steps += r.steps;
+    t.team_batches_s += p.team_batches_s;
+    t.alone_batches_s += p.alone_batches_s;
+    t.builds_s += p.builds_s;
+    t.build_step_s += p.build_step_s;
+    t.outflow_s += p.outflow_s;
+    t.single_s += p.single_s;
+    t.builds += p.builds;
+    t.single_steps += p.single_steps;
+    if (t.busy_s.size() < p.busy_s.size()) t.busy_s.resize(p.busy_s.size(), 0.0);
+    for (size_t u = 0; u < p.busy_s.size(); ++u) t.busy_s[u] += p.busy_s[u];
+    t.busy_steps += p.busy_steps;
+    t.busy_timed += p.busy_timed;
+  }
+};
+
+void print_phases_header() {
+  std::printf("\nwhere the time went (--phases), every round added up: shares of the timed\n"
+              "wall time in batches of steps on the team and alone (the force phase,\n"
+              "kicks and drift), list builds, the step whose drift expired the list,\n"
+              "the outflow after each batch, steps taken one at a time, and the rest;\n"
+              "'team busy' is each team thread's work apart from its waits, against the\n"
+              "team's batches (timed every eighth step; - where not timed)\n");
+  std::printf("%10s %8s %7s %7s %7s %7s %7s %7s %7s %8s %9s %11s  %s\n", "particles", "threads",
+              "team", "alone", "builds", "b.step", "outflow", "single", "rest", "builds",
+              "us/build", "steps/build", "team busy");
+}
+
+void print_phases(int64_t n, int threads, const PhaseSum& s) {
+  const Simulation::PhaseTimes& t = s.t;
+  const double w = s.wall_s > 0 ? s.wall_s : 1.0;
+  const double rest = s.wall_s - t.team_batches_s - t.alone_batches_s - t.builds_s -
+                      t.build_step_s - t.outflow_s - t.single_s;
+  std::string busy = "-";
+  if (!t.busy_s.empty() && t.busy_timed > 0 && t.team_batches_s > 0) {
+    busy.clear();
+    const double scale = static_cast<double>(t.busy_steps) / static_cast<double>(t.busy_timed);
+    for (size_t u = 0; u < t.busy_s.size(); ++u) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%s%.0f%%", u == 0 ? "" : " ",
+                    100.0 * t.busy_s[u] * scale / t.team_batches_s);
+      busy += b;
+    }
+  }
+  char per_build[32] = "-", steps_per_build[32] = "-";
+  if (t.builds > 0) {
+    std::snprintf(per_build, sizeof per_build, "%.1f", 1e6 * t.builds_s / static_cast<double>(t.builds));
+    std::snprintf(steps_per_build, sizeof steps_per_build, "%.1f",
+                  static_cast<double>(s.steps) / static_cast<double>(t.builds));
+  }
+  const auto pc = [w](double x) { return 100.0 * x / w; };
+  std::printf("%10lld %8d %6.1f%% %6.1f%% %6.1f%% %6.1f%% %6.1f%% %6.1f%% %6.1f%% %8lld %9s %11s  %s\n",
+              static_cast<long long>(n), threads, pc(t.team_batches_s), pc(t.alone_batches_s),
+              pc(t.builds_s), pc(t.build_step_s), pc(t.outflow_s), pc(t.single_s), pc(rest),
+              static_cast<long long>(t.builds), per_build, steps_per_build, busy.c_str());
+}
 
 // the median of `v` (not empty)
 double median(std::vector<double> v) {
@@ -52,6 +118,7 @@ int curve_command(const BenchArgs& a) {
   for (int t : a.threads) {
     std::vector<std::vector<BenchResult>> runs(a.particles.size());
     std::vector<double> bytes(a.particles.size(), 0.0), peak(a.particles.size(), 0.0);
+    std::vector<PhaseSum> phases(a.particles.size());
     for (int r = 0; r < a.repeats; ++r) {
       for (size_t k = 0; k < a.particles.size(); ++k) {
         const double n = static_cast<double>(a.particles[k]);
@@ -59,7 +126,9 @@ int curve_command(const BenchArgs& a) {
         const double before = resident_bytes();
         auto sim = make_fresh_hopper(a.particles[k], t, a.sets);
         time_steps(*sim, kCurveWarmup);
+        sim->set_phase_timing(a.phases);
         runs[k].push_back(time_steps(*sim, steps));
+        phases[k].add(runs[k].back(), sim->phase_times());
         if (r == 0 && before > 0) {
           bytes[k] = (resident_bytes() - before) / n;
           const double top = peak_resident_bytes();
@@ -82,6 +151,11 @@ int curve_command(const BenchArgs& a) {
                   static_cast<long long>(a.particles[k]), t, static_cast<long long>(steps), med,
                   *std::min_element(speed.begin(), speed.end()),
                   *std::max_element(speed.begin(), speed.end()), 1e9 / med, median(cost), mem, top);
+    }
+    if (a.phases) {
+      print_phases_header();
+      for (size_t k = 0; k < a.particles.size(); ++k) print_phases(a.particles[k], t, phases[k]);
+      std::printf("\n");
     }
     std::fflush(stdout);
   }
@@ -122,6 +196,7 @@ int bench_command(BenchArgs a) {
     // rounds of one run per thread count, so that a machine whose speed
     // drifts meets every thread count alike
     std::vector<std::vector<BenchResult>> runs(a.threads.size());
+    std::vector<PhaseSum> phases(a.threads.size());
     // the machine's capacity for each thread count (empty: not measured)
     std::vector<std::vector<double>> capacity(a.threads.size());
     const auto measured = [&](int t) {
@@ -132,7 +207,9 @@ int bench_command(BenchArgs a) {
     for (int r = 0; r < a.repeats; ++r) {
       for (size_t k = 0; k < a.threads.size(); ++k) {
         auto sim = make_settled_hopper(n, a.threads[k], a.sets);
+        sim->set_phase_timing(a.phases);
         runs[k].push_back(time_steps(*sim, steps));
+        phases[k].add(runs[k].back(), sim->phase_times());
       }
       for (size_t k = 0; k < a.threads.size(); ++k)
         if (measured(a.threads[k]))
@@ -160,6 +237,11 @@ int bench_command(BenchArgs a) {
                   sorted.back().particle_steps_per_s, static_cast<double>(med.steps) / med.wall_s,
                   med.mean_grains, median(ratio), machine);
     }
+    if (a.phases) {
+      print_phases_header();
+      for (size_t k = 0; k < a.threads.size(); ++k) print_phases(n, a.threads[k], phases[k]);
+      std::printf("\n");
+    }
     std::fflush(stdout);
   }
   return kExitOk;
@@ -183,6 +265,10 @@ CommandRegistrar reg(60, [](CLI::App& root) {
               "100000 1000000), --threads (default 1), steps only (default 1000 steps a run); "
               "particle-steps/s, the cost of a grain-step against the first size, and "
               "resident memory a grain");
+  c->add_flag("--phases", args->phases,
+              "Also print where the time went: batches of steps on the team and alone, list "
+              "builds, the step after a build, the outflow, single steps, and each team "
+              "thread's work against the team's batches (docs/performance.md)");
   c->callback([args] { selected_action() = [args] { return bench_command(*args); }; });
 });
 

@@ -1213,7 +1213,12 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   bool team = false;
   const int64_t room = std::min(max_steps, batch_room(team));
   if (room < 2) {
+    const double s0 = phase_timing_ ? phase_now() : 0.0;
     step();
+    if (phase_timing_) {
+      phases_.single_s += phase_now() - s0;
+      ++phases_.single_steps;
+    }
     sample_all();
     return 1;
   }
@@ -1242,6 +1247,7 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     else if (cross_cuts_.back() != units)
       cross_cuts_ = rescale_cuts(cross_cuts_, units);
   }
+  const double b0 = phase_timing_ ? phase_now() : 0.0;
   if (team) {
     team_jobs();
     fit_team_cuts(n, T);
@@ -1267,6 +1273,20 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     batch_steps(0, 1);
   }
   int64_t done = batch_done_;
+  double p0 = 0.0;
+  double build_s = 0;   // s, of a list build after the batch (not the probe's or the watch's)
+  if (phase_timing_) {
+    p0 = phase_now();
+    (team ? phases_.team_batches_s : phases_.alone_batches_s) += p0 - b0;
+    ++(team ? phases_.team_batches : phases_.alone_batches);
+    phases_.batched_steps += done + (batch_expired_ ? 1 : 0);
+    if (cross) {
+      phases_.busy_s.resize(static_cast<size_t>(T), 0.0);
+      for (size_t u = 0; u < phases_.busy_s.size(); ++u) phases_.busy_s[u] += cross_[u].busy_s;
+      phases_.busy_steps += done;
+      phases_.busy_timed += (done + kCrossTimed - 1) / kCrossTimed;
+    }
+  }
   for (int u = 0; u < (team ? T : 1); ++u) {
     drifts_bounded_ += batch_bounds_[static_cast<size_t>(u)].bounded;
     drifts_bounded_short_ += batch_bounds_[static_cast<size_t>(u)].short_;
@@ -1277,11 +1297,21 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   if (batch_expired_) {
     // the step whose drift expired the list, finished as step() does
     tick_team_clock(1);
+    const double r0 = probing || watched ? probe_now() : 0.0;
     rebuild();
+    if (probing || watched) build_s = probe_now() - r0;
+    const double p1 = phase_timing_ ? phase_now() : 0.0;
     if (team) {
       pool_->run(team_forces_);
     } else {
       forces_and_kick(0.5 * p_.run.dt_s);
+    }
+    if (phase_timing_) {
+      const double p2 = phase_now();
+      phases_.builds_s += p1 - p0;
+      phases_.build_step_s += p2 - p1;
+      ++phases_.builds;
+      p0 = p2;
     }
     ++done;
     handle_outflow();
@@ -1289,19 +1319,25 @@ int64_t Simulation::run_batch(int64_t max_steps) {
   } else {
     handle_outflow();
   }
+  if (phase_timing_) phases_.outflow_s += phase_now() - p0;
   sample_all();
   if (probing) {
-    const double dt = probe_now() - t0;
-    (team ? probe_team_s_ : probe_alone_s_) += dt;
-    (team ? probe_team_n_ : probe_alone_n_) += done;
+    turn_s_ += probe_now() - t0 - build_s;
+    turn_n_ += done;
     probe_verdict(clock0 + done, team);
   } else if (watched && done >= kTeamTurn &&
-             probe_now() - t0 > team_give_up_ * team_alone_step_s_ * static_cast<double>(done)) {
-    // the team slowed down since the probe: alone to the period's end
-    team_pays_ = false;
+             probe_now() - t0 - build_s >
+                 team_give_up_ * team_alone_step_s_ * static_cast<double>(done)) {
+    // the team slowed down since the probe, or this batch was held up:
+    // the probe tells which
+    probe_again();
     ++teams_given_up_;
   }
   return done;
+}
+
+double Simulation::phase_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double Simulation::probe_now() const {
@@ -1320,28 +1356,67 @@ void Simulation::set_team_give_up(double ratio) {
   team_give_up_ = ratio;
 }
 
+namespace {
+// the median of the first n of `v` (n > 0)
+template <size_t N>
+double median_of(const std::array<double, N>& v, int n) {
+  std::array<double, N> s = v;
+  // (insertion: a handful of values)
+  for (int i = 1; i < n; ++i)
+    for (int j = i; j > 0 && s[static_cast<size_t>(j - 1)] > s[static_cast<size_t>(j)]; --j)
+      std::swap(s[static_cast<size_t>(j - 1)], s[static_cast<size_t>(j)]);
+  const size_t h = static_cast<size_t>(n) / 2;
+  return n % 2 == 1 ? s[h] : 0.5 * (s[h - 1] + s[h]);
+}
+}  // namespace
+
 void Simulation::probe_verdict(int64_t clock, bool team_turn) {
+  if (clock % kTeamTurn == 0) {
+    // a turn done: its time a step
+    int& count = team_turn ? team_turns_n_ : alone_turns_n_;
+    if (turn_n_ > 0 && count < kProbeTurns)
+      (team_turn ? team_turns_ : alone_turns_)[static_cast<size_t>(count++)] =
+          turn_s_ / static_cast<double>(turn_n_);
+    turn_s_ = 0;
+    turn_n_ = 0;
+  }
+  const bool both = alone_turns_n_ > 0 && team_turns_n_ > 0;
   if (clock >= 2 * kTeamProbe) {
-    team_pays_ = probe_team_s_ < probe_alone_s_;
-    team_alone_step_s_ = probe_alone_n_ > 0 ? probe_alone_s_ / static_cast<double>(probe_alone_n_) : 0;
-  } else if (team_turn && clock % kTeamTurn == 0 &&
-             probe_team_s_ > team_give_up_ * probe_alone_s_) {
-    // (as many timed steps each way: the turns alternate, alone first)
+    // by the turns' medians: a turn held up (the host took the vCPU a
+    // while) moves them little
+    const double alone = alone_turns_n_ > 0 ? median_of(alone_turns_, alone_turns_n_) : 0.0;
+    team_pays_ = both && median_of(team_turns_, team_turns_n_) < alone;
+    team_alone_step_s_ = alone;
+  } else if (team_turn && clock % kTeamTurn == 0 && both && team_turns_n_ >= 2 &&
+             *std::min_element(team_turns_.begin(), team_turns_.begin() + team_turns_n_) >
+                 team_give_up_ * median_of(alone_turns_, alone_turns_n_)) {
+    // every turn on the team so far (two or more) far slower than alone
     team_pays_ = false;
     probe_off_ = true;
     ++teams_given_up_;
   } else {
     return;
   }
-  probe_alone_s_ = probe_team_s_ = 0;
-  probe_alone_n_ = probe_team_n_ = 0;
+  alone_turns_n_ = team_turns_n_ = 0;
+}
+
+void Simulation::probe_again() {
+  team_clock_ = 0;
+  probe_off_ = false;
+  turn_s_ = 0;
+  turn_n_ = 0;
+  alone_turns_n_ = team_turns_n_ = 0;
 }
 
 void Simulation::tick_team_clock(int64_t steps) {
   team_clock_ += steps;
   if (team_clock_ >= kTeamPeriod) {
     team_clock_ %= kTeamPeriod;
-    probe_off_ = false;   // a new period, a new probe
+    // a new period, a new probe
+    probe_off_ = false;
+    turn_s_ = 0;
+    turn_n_ = 0;
+    alone_turns_n_ = team_turns_n_ = 0;
   }
 }
 
@@ -1384,8 +1459,16 @@ void Simulation::step() {
   // threads on one core
   if (!team_now_ && T > 1) pool_->rest();
   int64_t below = 0;
+  // (a list build, which falls in some turns and not in others, is left
+  // out of the turn's time)
+  double build_s = 0;
+  const auto build = [&] {
+    const double b0 = timed ? probe_now() : 0.0;
+    rebuild();
+    if (timed) build_s = probe_now() - b0;
+  };
   if (!team_now_) {
-    if (list_expired(kick_drift(0, n, &below))) rebuild();
+    if (list_expired(kick_drift(0, n, &below))) build();
     forces_and_kick(half);
   } else {
     team_jobs();
@@ -1397,7 +1480,7 @@ void Simulation::step() {
     pool_->run(team_drift_forces_);
     for (const DriftSlot& d : drift_) below += d.below;
     if (list_expired(drift_max_d2())) {
-      rebuild();
+      build();
       pool_->run(team_forces_);
     }
     if (timing) ++balance_timed_;
@@ -1419,8 +1502,8 @@ void Simulation::step() {
   ++steps_;
   if (probing) {
     if (timed) {
-      (probe_team ? probe_team_s_ : probe_alone_s_) += probe_now() - t0;
-      ++(probe_team ? probe_team_n_ : probe_alone_n_);
+      turn_s_ += probe_now() - t0 - build_s;
+      ++turn_n_;
     }
     probe_verdict(k + 1, probe_team);
   }

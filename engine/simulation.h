@@ -14,6 +14,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -129,20 +130,24 @@ class Simulation {
   // every kTeamPeriod steps, kTeamProbe steps alone and kTeamProbe on the
   // team are timed, in turns of kTeamTurn steps (alone first), so that a
   // machine whose speed changes during the probe slows both ways alike, and
-  // the faster way runs the rest of the period (a small hopper, or a machine
-  // whose other cores are busy, can be faster alone); run_batch() runs each
-  // turn's steps after its first as one batch, timed as a whole. Results do
-  // not depend on it. Off: the team runs every step.
+  // the faster way by the median of its turns' times a step runs the rest
+  // of the period (a small hopper, or a machine whose other cores are busy,
+  // can be faster alone; a turn held up, as when the host takes a vCPU
+  // away for a millisecond, moves the medians little); run_batch() runs
+  // each turn's steps after its first as one batch, timed as a whole.
+  // Results do not depend on it. Off: the team runs every step.
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
-  // A probe gives up on the team as soon as a turn on it ends with the
-  // team's turns so far slower than `ratio` times the alone turns before
-  // them (a machine whose other vCPU is busy elsewhere can make a team step
-  // twenty times one alone): the rest of the period runs alone. So does a
-  // period on the team once a batch of it (run_batch, kTeamTurn steps or
-  // more) takes more than `ratio` times the probe's steps alone. Default
-  // kTeamGiveUp; infinity: never (every probe runs all its turns); refused
-  // with std::invalid_argument below 0 or NaN. teams_given_up() counts the
-  // probes and periods so ended.
+  // A probe gives up on the team as soon as two or more turns on it are
+  // done and the fastest of them is slower than `ratio` times the median
+  // of the alone turns before (a machine whose other vCPU is busy
+  // elsewhere can make a team step twenty times one alone): the rest of
+  // the period runs alone. A period on the team whose batch (run_batch,
+  // kTeamTurn steps or more) takes more than `ratio` times the probe's
+  // median step alone is ended there, and the next period's probe starts
+  // at once. Default kTeamGiveUp; infinity: never (every probe runs all
+  // its turns, every period its steps); refused with std::invalid_argument
+  // below 0 or NaN. teams_given_up() counts the probes and periods so
+  // ended.
   void set_team_give_up(double ratio);
   int64_t teams_given_up() const { return teams_given_up_; }
   static constexpr double kTeamGiveUp = 3.0;
@@ -197,6 +202,30 @@ class Simulation {
   // over more than kFuseGrains grains their force sums go to a scratch of
   // that size, never out to memory.
   static constexpr size_t kFuseGrains = 16 * NeighborList::kBlock;
+
+  // Where run_batch's time goes (`hopper bench --phases`): the wall time
+  // of its parts, s (the steady clock), counted while phase timing is on
+  // (off by default; results do not depend on it). A batch's steps are the
+  // force phase, the kicks and the drift of each step; between batches
+  // come the list's builds, the forces of the step whose drift expired the
+  // list, and the outflow (grains below the outlet taken out or put back).
+  struct PhaseTimes {
+    double team_batches_s = 0, alone_batches_s = 0;   // batches on the team, on one thread
+    double builds_s = 0;        // list builds after a batch (every eighth with a sort of the grains)
+    double build_step_s = 0;    // the forces and kick of the step that expired the list
+    double outflow_s = 0;       // after each batch
+    double single_s = 0;        // steps one at a time (step(): no room for a batch), builds and all
+    int64_t team_batches = 0, alone_batches = 0, builds = 0, single_steps = 0;
+    int64_t batched_steps = 0;  // steps in batches, and the steps that expired the list
+    // a team's batches with the cross split (set_batch_cross): each
+    // thread's work apart from its waits in the steps timed for the split
+    // (every kCrossTimed-th, busy_timed of them, out of busy_steps)
+    std::vector<double> busy_s;
+    int64_t busy_steps = 0, busy_timed = 0;
+  };
+  void set_phase_timing(bool on) { phase_timing_ = on; }
+  const PhaseTimes& phase_times() const { return phases_; }
+  void reset_phase_times() { phases_ = PhaseTimes{}; }
 
   double kinetic_energy_erg() const;     // translational + rotational
   double elastic_energy_erg() const;     // ½Y ξ² + ½k_s δs² over the contacts
@@ -377,6 +406,9 @@ class Simulation {
   // when they change, and whether the threads time their work this step
   alignas(64) std::vector<size_t> team_cuts_;
   bool team_timing_ = false;
+  bool phase_timing_ = false;
+  static double phase_now();   // s, the steady clock
+  PhaseTimes phases_;
   int64_t batch_max_ = 0;           // the steps the team's run_batch wake may take
   const Sampler* batch_sampler_ = nullptr;   // run_batch's, while it runs
   // thread t's count of its drifts in the batch that took the bound, and
@@ -414,11 +446,16 @@ class Simulation {
   int64_t team_clock_ = 0;          // steps into the probe period
   bool team_balance_ = true;        // set_team_balance()
   int64_t balance_timed_ = 0;       // team steps timed in this balance period
-  double probe_alone_s_ = 0, probe_team_s_ = 0;
+  // the probe's turn under way (turn_s_ over its turn_n_ timed steps),
+  // and the time a step of each turn done so far, alone and on the team
+  double turn_s_ = 0;
+  int64_t turn_n_ = 0;
+  static constexpr int kProbeTurns = static_cast<int>(kTeamProbe / kTeamTurn);
+  std::array<double, kProbeTurns> alone_turns_{}, team_turns_{};
+  int alone_turns_n_ = 0, team_turns_n_ = 0;
   double team_give_up_ = kTeamGiveUp;   // set_team_give_up()
   int64_t teams_given_up_ = 0;
-  int64_t probe_alone_n_ = 0, probe_team_n_ = 0;   // the steps timed in each
-  double team_alone_step_s_ = 0;   // the last whole probe's time a step alone (0: none)
+  double team_alone_step_s_ = 0;   // the last whole probe's time a step alone, its turns' median (0: none)
   std::function<double()> probe_clock_;   // set_probe_clock()
   double probe_now() const;
   // the probe after its steps up to `clock` (team_clock_ then), the last
@@ -427,6 +464,7 @@ class Simulation {
   void probe_verdict(int64_t clock, bool team_turn);
   bool probe_off_ = false;   // this period's probe given up: its turns alone, untimed
   void tick_team_clock(int64_t steps);   // team_clock_ on, a new period's probe on
+  void probe_again();   // a new period at once, its probe from its first turn
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;
   std::vector<Observer> observers_;

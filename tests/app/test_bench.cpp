@@ -156,6 +156,75 @@ TEST(Bench, CurvePrintsSpeedCostAndMemoryAgainstTheFirstSize) {
   EXPECT_DOUBLE_EQ(r[2].cost, 1.0);
 }
 
+// --phases: a row per size and thread count after the speeds, the shares
+// of the timed wall time in percent
+struct PhaseRow {
+  long long particles = 0, threads = 0, builds = 0;
+  double team = 0, alone = 0, build = 0, build_step = 0, outflow = 0, single = 0, rest = 0;
+  std::string per_build, steps_per_build;
+  std::vector<double> busy;   // each team thread's, percent (empty: -)
+};
+
+std::vector<PhaseRow> phase_rows(const std::string& out) {
+  const size_t from = out.find("where the time went");
+  if (from == std::string::npos) return {};
+  return table<PhaseRow>(out.substr(from), [](std::istringstream& f, PhaseRow& row) {
+    std::string v[7];
+    if (!(f >> row.particles >> row.threads)) return false;
+    for (std::string& x : v)
+      if (!(f >> x) || x.empty() || x.back() != '%') return false;
+    double* shares[] = {&row.team,    &row.alone,  &row.build, &row.build_step,
+                        &row.outflow, &row.single, &row.rest};
+    for (size_t k = 0; k < 7; ++k) *shares[k] = std::stod(v[k].substr(0, v[k].size() - 1));
+    if (!(f >> row.builds >> row.per_build >> row.steps_per_build)) return false;
+    for (std::string x; f >> x;)
+      if (x != "-") row.busy.push_back(std::stod(x.substr(0, x.size() - 1)));
+    return true;
+  });
+}
+
+TEST(Bench, PhasesSplitTheTimedWallTime) {
+  for (const char* mode : {"", "--curve "}) {
+    SCOPED_TRACE(mode);
+    const Exec e = bench(std::string(mode) +
+                         "--particles 400 --threads 1 2 --repeats 1 --steps 600 --phases");
+    ASSERT_EQ(e.rc, 0) << e.err;
+    const std::vector<PhaseRow> r = phase_rows(e.out);
+    ASSERT_EQ(r.size(), 2u) << e.out;
+    for (size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(r[k].particles, 400) << e.out;
+      EXPECT_EQ(r[k].threads, static_cast<long long>(k + 1)) << e.out;
+      const double sum = r[k].team + r[k].alone + r[k].build + r[k].build_step + r[k].outflow +
+                         r[k].single + r[k].rest;
+      EXPECT_NEAR(sum, 100.0, 0.5) << e.out;   // seven shares rounded to 0.1
+      EXPECT_GE(r[k].rest, -0.1) << e.out;     // the parts within the runs' time
+      EXPECT_GT(r[k].alone + r[k].team, 50.0) << e.out;   // most of it in the batches
+    }
+    // one thread: nothing on a team; two: the team's batches (the bench's
+    // runs start with the probe, whose first turns on the team come before
+    // it may give up on it; the curve's runs start after 100 steps), and
+    // each of its threads busy for part of them
+    EXPECT_EQ(r[0].team, 0.0) << e.out;
+    EXPECT_TRUE(r[0].busy.empty()) << e.out;
+    if (std::string(mode).empty()) {
+      EXPECT_GT(r[1].team, 0.0) << e.out;
+    }
+    if (r[1].team == 0.0) {
+      EXPECT_TRUE(r[1].busy.empty()) << e.out;
+      continue;
+    }
+    ASSERT_EQ(r[1].busy.size(), 2u) << e.out;
+    for (double b : r[1].busy) {
+      EXPECT_GT(b, 0.0) << e.out;
+      EXPECT_LT(b, 150.0) << e.out;   // (an estimate from every eighth step)
+    }
+  }
+  // without --phases, no such table
+  const Exec plain = bench("--particles 400 --threads 1 --repeats 1 --steps 100");
+  ASSERT_EQ(plain.rc, 0) << plain.err;
+  EXPECT_EQ(plain.out.find("where the time went"), std::string::npos) << plain.out;
+}
+
 TEST(Bench, RefusesBadOptionsWithTheAllowedRange) {
   const struct {
     const char* args;

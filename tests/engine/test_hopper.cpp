@@ -3,6 +3,7 @@
 // are deterministic.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -224,62 +225,162 @@ TEST(Determinism, TheTeamIsProbedInTurnsWithRunningAlone) {
   EXPECT_FALSE(alone.team_in_use());
 }
 
-TEST(Determinism, APeriodOnTheTeamEndsWhenTheTeamSlowsDown) {
-  // the probe's clock a test's: each step costs `alone` s alone and `team`
-  // s on the team. The probe finds the team twice as fast; then the team
-  // slows to five times a step alone, and the first batch of kTeamTurn
-  // steps or more on it ends the period's team; the next period probes
-  // again
+namespace {
+
+// A probe's clock for tests: each step costs `alone` s alone and `team` s on
+// the team, each list build `build` s (on the team: `team_build`), read as
+// the simulation reads it (before and after each step, batch or build it
+// times), so that a test decides how fast each way looks
+struct ProbeClock {
+  const Simulation* sim = nullptr;
+  double t = 0, alone = 2.0, team = 1.0, build = 0.0, team_build = 0.0;
+  int64_t last = 0, last_builds = 0;
+  int64_t builds_on_team = 0;   // builds the clock charged at team_build
+  double operator()() {
+    const bool on_team = sim->team_in_use();
+    t += static_cast<double>(sim->steps() - last) * (on_team ? team : alone);
+    const int64_t b = sim->list_builds() - last_builds;
+    t += static_cast<double>(b) * (on_team ? team_build : build);
+    if (on_team) builds_on_team += b;
+    last = sim->steps();
+    last_builds = sim->list_builds();
+    return t;
+  }
+};
+
+void use_clock(Simulation& sim, ProbeClock& c) {
+  c.sim = &sim;
+  c.last = sim.steps();
+  c.last_builds = sim.list_builds();
+  sim.set_probe_clock([&c] { return c(); });
+}
+
+// runs `sim` in batches to step `end`, each batch's first step and whether
+// it ran on the team handed to `seen`
+template <class Seen>
+void batches_to(Simulation& sim, int64_t end, Seen&& seen) {
+  while (sim.steps() < end) {
+    const int64_t k = sim.steps();
+    const int64_t done = sim.run_batch(end - k);
+    seen(k, done, sim.team_in_use());
+  }
+}
+
+}  // namespace
+
+TEST(Determinism, ATeamThatSlowsDownIsProbedAgainAtOnce) {
+  // the probe finds the team twice as fast; then the team slows to five
+  // times a step alone: the first batch of kTeamTurn steps or more on it
+  // ends the period there, and a new probe starts at once: a turn alone,
+  // a turn on the team, a turn alone, a second turn on the team, after
+  // which the probe gives up (both its team turns over 3 times the alone
+  // ones) and the rest of the new period runs alone; the period after
+  // probes again
   Params p;
   p.particles.count = 600;
   p.run.threads = 2;
   Simulation sim(p);
-  double t = 0, team = 1.0;
-  const double alone = 2.0;
-  int64_t last = 0;
-  sim.set_probe_clock([&] {
-    t += static_cast<double>(sim.steps() - last) * (sim.team_in_use() ? team : alone);
-    last = sim.steps();
-    return t;
-  });
+  ProbeClock clock;
+  use_clock(sim, clock);
   const int64_t P = Simulation::kTeamPeriod, T = Simulation::kTeamTurn;
-  while (sim.steps() < 2 * Simulation::kTeamProbe) sim.run_batch(1000);
-  ASSERT_EQ(sim.steps(), 2 * Simulation::kTeamProbe);
+  batches_to(sim, 2 * Simulation::kTeamProbe, [](int64_t, int64_t, bool) {});
   int64_t on_team = 0;
   for (int k = 0; k < 5; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
   EXPECT_GT(on_team, 0);   // the probe's verdict: the team
   EXPECT_EQ(sim.teams_given_up(), 0);
-  team = 10.0;
-  int64_t after = 0, long_batches = 0;
-  while (sim.steps() < P) {
-    const bool given_up = sim.teams_given_up() > 0;
+  clock.team = 10.0;
+  int64_t long_batches = 0;
+  while (sim.teams_given_up() == 0 && sim.steps() < P) {
     const int64_t done = sim.run_batch(P - sim.steps());
-    if (given_up) {
-      EXPECT_FALSE(sim.team_in_use()) << "step " << sim.steps();
-      after += done;
-    } else {
-      long_batches += done >= T;
-    }
+    long_batches += sim.team_in_use() && done >= T;
   }
-  EXPECT_EQ(sim.teams_given_up(), 1);
-  EXPECT_EQ(long_batches, 1);   // the first long batch on the slow team was the last
-  EXPECT_GT(after, 0);
+  ASSERT_EQ(sim.teams_given_up(), 1);
+  EXPECT_EQ(long_batches, 1);   // the first long batch on the slow team
+  const int64_t S = sim.steps();
+  // the new probe's turns, then alone
+  int64_t wrong = 0;
+  batches_to(sim, S + P, [&](int64_t k, int64_t done, bool team) {
+    const int64_t turn = (k - S) / T;
+    const bool want = turn == 1 || turn == 3;
+    wrong += team != want;
+    EXPECT_LE((k - S) % T + done, turn < 4 ? T : P) << "step " << k;
+  });
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(sim.teams_given_up(), 2);
   // the next period's probe: alone, then on the team
   int64_t probed_team = 0;
-  while (sim.steps() < P + 2 * T) {
-    const int64_t k = sim.steps() - P;
-    sim.run_batch(P + 2 * T - sim.steps());
-    if (k >= T) probed_team += sim.team_in_use();
-    else EXPECT_FALSE(sim.team_in_use());
-  }
+  batches_to(sim, S + P + 2 * T, [&](int64_t k, int64_t, bool team) {
+    if (k >= S + P + T) probed_team += team;
+    else EXPECT_FALSE(team) << "step " << k;
+  });
   EXPECT_GT(probed_team, 0);
+}
+
+TEST(Determinism, AHeldUpTurnOrBatchDoesNotEndTheTeam) {
+  // one turn of the probe on the team held up (fifty times a step alone,
+  // as when the host takes a vCPU away): the probe goes on, and its
+  // verdict by the turns' medians is the team, twice as fast; then one
+  // batch of the period held up the same way: a new probe at once, which
+  // finds the team fast again
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  Simulation sim(p);
+  ProbeClock clock;
+  use_clock(sim, clock);
+  const int64_t T = Simulation::kTeamTurn;
+  batches_to(sim, 2 * Simulation::kTeamProbe, [&](int64_t k, int64_t, bool) {
+    // the first team turn's steps cost what the clock says when it reads
+    // them, after the batch: held up during the first team turn only
+    clock.team = k + 1 < 2 * T ? 100.0 : 1.0;
+  });
+  EXPECT_EQ(sim.teams_given_up(), 0);
+  clock.team = 1.0;
+  int64_t on_team = 0;
+  for (int k = 0; k < 5; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
+  EXPECT_GT(on_team, 0);
+  // a batch held up
+  int64_t held = 0;
+  const int64_t limit = sim.steps() + Simulation::kTeamPeriod;
+  while (held == 0 && sim.steps() < limit) {
+    clock.team = 100.0;
+    const int64_t done = sim.run_batch(1000);
+    clock.team = 1.0;
+    held += sim.team_in_use() && done >= T;
+  }
+  ASSERT_EQ(held, 1);
+  EXPECT_EQ(sim.teams_given_up(), 1);
+  const int64_t S = sim.steps();
+  bool last_team = false;
+  batches_to(sim, S + 2 * Simulation::kTeamProbe + 4 * T,
+             [&](int64_t, int64_t, bool team) { last_team = team; });
+  EXPECT_TRUE(last_team);
+  EXPECT_EQ(sim.teams_given_up(), 1);
+}
+
+TEST(Determinism, ListBuildsAreLeftOutOfTheTeamsTimes) {
+  // every list build on the team costs the clock a million seconds, a step
+  // nothing more than alone: left out of the probe's turns and the watch's
+  // batches, the builds move neither (the team, twice as fast, runs the
+  // period, never given up); builds did fall on the team
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  Simulation sim(p);
+  ProbeClock clock;
+  clock.team_build = 1e6;
+  use_clock(sim, clock);
+  batches_to(sim, Simulation::kTeamPeriod / 2, [](int64_t, int64_t, bool) {});
+  EXPECT_EQ(sim.teams_given_up(), 0);
+  EXPECT_TRUE(sim.team_in_use());
+  EXPECT_GT(clock.builds_on_team, 2) << "builds " << sim.list_builds();
 }
 
 TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
   // a give-up ratio of 0: every team turn is "too slow", so each probe ends
-  // after its first turn on the team and the rest of its period runs alone;
-  // the next period probes again (by the batches). step() and run_batch
-  // alike, and the same bits as a team on every step
+  // after its second turn on the team and the rest of its period runs
+  // alone; the next period probes again (by the batches). step() and
+  // run_batch alike, and the same bits as a team on every step
   Params p;
   p.particles.count = 600;
   p.run.threads = 2;
@@ -291,17 +392,19 @@ TEST(Determinism, AProbeGivesUpOnATeamFarSlowerThanAlone) {
     const int64_t T = Simulation::kTeamTurn, P = Simulation::kTeamPeriod;
     // (step() by step() through the first probe only; the batches on
     // into the next period's)
-    const int64_t end = batches ? P + 4 * T : 6 * T;
+    const int64_t end = batches ? P + 6 * T : 6 * T;
     int64_t wrong = 0;
     while (sim.steps() < end) {
       const int64_t k = sim.steps() % P;
       const int64_t done = batches ? sim.run_batch(end - sim.steps()) : (sim.step(), 1);
       // (a batch runs alone or on the team throughout)
-      const bool want = k >= T && k < 2 * T;
+      const bool want = (k >= T && k < 2 * T) || (k >= 3 * T && k < 4 * T);
       wrong += sim.team_in_use() != want;
       if (sim.team_in_use() != want && wrong < 5)
         ADD_FAILURE() << "step " << sim.steps() << ": on the team " << sim.team_in_use();
-      if (batches) ASSERT_LE(k + done, k < 2 * T ? (k / T + 1) * T : P) << "step " << k;
+      if (batches) {
+        ASSERT_LE(k + done, k < 4 * T ? (k / T + 1) * T : P) << "step " << k;
+      }
     }
     EXPECT_EQ(wrong, 0);
     EXPECT_EQ(sim.teams_given_up(), batches ? 2 : 1);
@@ -483,6 +586,52 @@ TEST(Batch, TheProbesTurnsRunAsBatches) {
   int64_t longest = 0;
   for (int c = 0; c < 20; ++c) longest = std::max(longest, sim.run_batch(1000));
   EXPECT_GT(longest, Simulation::kTeamTurn);
+}
+
+TEST(Batch, PhaseTimesAddUpTheBatchesAndWhatComesBetween) {
+  // with phase timing, the wall time of run_batch's parts: the batches on
+  // the team and alone (the probe's turns), the list builds after them,
+  // the steps taken one at a time; every step counted once, the parts
+  // within the time the calls took, each team thread's work timed; the
+  // same bits as without, where nothing is counted
+  const Params p = batch_params(2, false);
+  Simulation timed(p), plain(p);
+  timed.set_phase_timing(true);
+  constexpr int64_t kSteps = 3000;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (timed.steps() < kSteps) timed.run_batch(kSteps - timed.steps());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  while (plain.steps() < kSteps) plain.run_batch(kSteps - plain.steps());
+  EXPECT_EQ(timed.state_hash(), plain.state_hash());
+
+  const Simulation::PhaseTimes& t = timed.phase_times();
+  EXPECT_EQ(t.batched_steps + t.single_steps, kSteps);
+  EXPECT_GT(t.team_batches, 0);
+  EXPECT_GT(t.alone_batches, 0);   // the probe's turns alone
+  EXPECT_GT(t.single_steps, 0);    // each turn's first step
+  EXPECT_GT(t.builds, 0);
+  EXPECT_LE(t.builds, timed.list_builds());
+  for (double s : {t.team_batches_s, t.alone_batches_s, t.builds_s, t.build_step_s, t.single_s})
+    EXPECT_GT(s, 0.0);
+  EXPECT_GE(t.outflow_s, 0.0);
+  const double parts = t.team_batches_s + t.alone_batches_s + t.builds_s + t.build_step_s +
+                       t.outflow_s + t.single_s;
+  EXPECT_LE(parts, wall);
+  ASSERT_EQ(t.busy_s.size(), 2u);
+  EXPECT_GT(t.busy_timed, 0);
+  EXPECT_LE(t.busy_timed, t.busy_steps);
+  for (double b : t.busy_s) {
+    EXPECT_GT(b, 0.0);
+    EXPECT_LE(b, t.team_batches_s);
+  }
+
+  const Simulation::PhaseTimes& none = plain.phase_times();
+  EXPECT_EQ(none.team_batches + none.alone_batches + none.builds + none.single_steps, 0);
+  EXPECT_EQ(none.team_batches_s + none.alone_batches_s + none.builds_s + none.single_s, 0.0);
+  EXPECT_TRUE(none.busy_s.empty());
+  timed.reset_phase_times();
+  EXPECT_EQ(timed.phase_times().batched_steps, 0);
+  EXPECT_EQ(timed.phase_times().team_batches_s, 0.0);
 }
 
 TEST(Batch, ABoundThatFallsShortHasTheMovesComputed) {
