@@ -255,6 +255,21 @@ void use_clock(Simulation& sim, ProbeClock& c) {
   sim.set_probe_clock([&c] { return c(); });
 }
 
+// the hopper of the probe's tests: 600 grains, two threads
+Params small_team() {
+  Params p;
+  p.particles.count = 600;
+  p.run.threads = 2;
+  return p;
+}
+
+// `count` batches of up to 1000 steps: how many of their steps ran on the team
+int64_t steps_on_team(Simulation& sim, int count) {
+  int64_t on_team = 0;
+  for (int k = 0; k < count; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
+  return on_team;
+}
+
 // runs `sim` in batches to step `end`, each batch's first step and whether
 // it ran on the team handed to `seen`
 template <class Seen>
@@ -276,17 +291,12 @@ TEST(Determinism, ATeamThatSlowsDownIsProbedAgainAtOnce) {
   // which the probe gives up (both its team turns over 3 times the alone
   // ones) and the rest of the new period runs alone; the period after
   // probes again
-  Params p;
-  p.particles.count = 600;
-  p.run.threads = 2;
-  Simulation sim(p);
+  Simulation sim(small_team());
   ProbeClock clock;
   use_clock(sim, clock);
   const int64_t P = Simulation::kTeamPeriod, T = Simulation::kTeamTurn;
   batches_to(sim, 2 * Simulation::kTeamProbe, [](int64_t, int64_t, bool) {});
-  int64_t on_team = 0;
-  for (int k = 0; k < 5; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
-  EXPECT_GT(on_team, 0);   // the probe's verdict: the team
+  EXPECT_GT(steps_on_team(sim, 5), 0);   // the probe's verdict: the team
   EXPECT_EQ(sim.teams_given_up(), 0);
   clock.team = 10.0;
   int64_t long_batches = 0;
@@ -322,10 +332,7 @@ TEST(Determinism, AHeldUpTurnOrBatchDoesNotEndTheTeam) {
   // verdict by the turns' medians is the team, twice as fast; then one
   // batch of the period held up the same way: a new probe at once, which
   // finds the team fast again
-  Params p;
-  p.particles.count = 600;
-  p.run.threads = 2;
-  Simulation sim(p);
+  Simulation sim(small_team());
   ProbeClock clock;
   use_clock(sim, clock);
   const int64_t T = Simulation::kTeamTurn;
@@ -336,9 +343,7 @@ TEST(Determinism, AHeldUpTurnOrBatchDoesNotEndTheTeam) {
   });
   EXPECT_EQ(sim.teams_given_up(), 0);
   clock.team = 1.0;
-  int64_t on_team = 0;
-  for (int k = 0; k < 5; ++k) on_team += sim.run_batch(1000) * sim.team_in_use();
-  EXPECT_GT(on_team, 0);
+  EXPECT_GT(steps_on_team(sim, 5), 0);
   // a batch held up
   int64_t held = 0;
   const int64_t limit = sim.steps() + Simulation::kTeamPeriod;
@@ -363,10 +368,7 @@ TEST(Determinism, ListBuildsAreLeftOutOfTheTeamsTimes) {
   // nothing more than alone: left out of the probe's turns and the watch's
   // batches, the builds move neither (the team, twice as fast, runs the
   // period, never given up); builds did fall on the team
-  Params p;
-  p.particles.count = 600;
-  p.run.threads = 2;
-  Simulation sim(p);
+  Simulation sim(small_team());
   ProbeClock clock;
   clock.team_build = 1e6;
   use_clock(sim, clock);
