@@ -37,18 +37,7 @@ struct PhaseSum {
   void add(const BenchResult& r, const Simulation::PhaseTimes& p) {
     wall_s += r.wall_s;
     steps += r.steps;
-    t.team_batches_s += p.team_batches_s;
-    t.alone_batches_s += p.alone_batches_s;
-    t.builds_s += p.builds_s;
-    t.build_step_s += p.build_step_s;
-    t.outflow_s += p.outflow_s;
-    t.single_s += p.single_s;
-    t.builds += p.builds;
-    t.single_steps += p.single_steps;
-    if (t.busy_s.size() < p.busy_s.size()) t.busy_s.resize(p.busy_s.size(), 0.0);
-    for (size_t u = 0; u < p.busy_s.size(); ++u) t.busy_s[u] += p.busy_s[u];
-    t.busy_steps += p.busy_steps;
-    t.busy_timed += p.busy_timed;
+    t += p;
   }
 };
 

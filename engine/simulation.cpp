@@ -1340,9 +1340,25 @@ double Simulation::phase_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double Simulation::probe_now() const {
-  if (probe_clock_) return probe_clock_();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+double Simulation::probe_now() const { return probe_clock_ ? probe_clock_() : phase_now(); }
+
+Simulation::PhaseTimes& Simulation::PhaseTimes::operator+=(const PhaseTimes& o) {
+  team_batches_s += o.team_batches_s;
+  alone_batches_s += o.alone_batches_s;
+  builds_s += o.builds_s;
+  build_step_s += o.build_step_s;
+  outflow_s += o.outflow_s;
+  single_s += o.single_s;
+  team_batches += o.team_batches;
+  alone_batches += o.alone_batches;
+  builds += o.builds;
+  single_steps += o.single_steps;
+  batched_steps += o.batched_steps;
+  if (busy_s.size() < o.busy_s.size()) busy_s.resize(o.busy_s.size(), 0.0);
+  for (size_t u = 0; u < o.busy_s.size(); ++u) busy_s[u] += o.busy_s[u];
+  busy_steps += o.busy_steps;
+  busy_timed += o.busy_timed;
+  return *this;
 }
 
 void Simulation::set_probe_clock(std::function<double()> seconds) {
@@ -1400,23 +1416,23 @@ void Simulation::probe_verdict(int64_t clock, bool team_turn) {
   alone_turns_n_ = team_turns_n_ = 0;
 }
 
-void Simulation::probe_again() {
-  team_clock_ = 0;
+void Simulation::probe_anew() {
   probe_off_ = false;
   turn_s_ = 0;
   turn_n_ = 0;
   alone_turns_n_ = team_turns_n_ = 0;
 }
 
+void Simulation::probe_again() {
+  team_clock_ = 0;
+  probe_anew();
+}
+
 void Simulation::tick_team_clock(int64_t steps) {
   team_clock_ += steps;
   if (team_clock_ >= kTeamPeriod) {
     team_clock_ %= kTeamPeriod;
-    // a new period, a new probe
-    probe_off_ = false;
-    turn_s_ = 0;
-    turn_n_ = 0;
-    alone_turns_n_ = team_turns_n_ = 0;
+    probe_anew();   // a new period, a new probe
   }
 }
 

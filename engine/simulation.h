@@ -222,6 +222,7 @@ class Simulation {
     // (every kCrossTimed-th, busy_timed of them, out of busy_steps)
     std::vector<double> busy_s;
     int64_t busy_steps = 0, busy_timed = 0;
+    PhaseTimes& operator+=(const PhaseTimes& o);   // every field added up
   };
   void set_phase_timing(bool on) { phase_timing_ = on; }
   const PhaseTimes& phase_times() const { return phases_; }
@@ -464,6 +465,7 @@ class Simulation {
   void probe_verdict(int64_t clock, bool team_turn);
   bool probe_off_ = false;   // this period's probe given up: its turns alone, untimed
   void tick_team_clock(int64_t steps);   // team_clock_ on, a new period's probe on
+  void probe_anew();    // the probe's turns from the first, none given up
   void probe_again();   // a new period at once, its probe from its first turn
   std::vector<uint32_t> leaving_;   // slots below the outlet this step
   std::vector<double> reinsert_scratch_;

@@ -631,6 +631,14 @@ TEST(Batch, PhaseTimesAddUpTheBatchesAndWhatComesBetween) {
   EXPECT_EQ(none.team_batches + none.alone_batches + none.builds + none.single_steps, 0);
   EXPECT_EQ(none.team_batches_s + none.alone_batches_s + none.builds_s + none.single_s, 0.0);
   EXPECT_TRUE(none.busy_s.empty());
+  // (rounds added up, as `hopper bench --phases` adds them)
+  Simulation::PhaseTimes twice = t;
+  twice += t;
+  EXPECT_EQ(twice.batched_steps, 2 * t.batched_steps);
+  EXPECT_EQ(twice.team_batches + twice.alone_batches, 2 * (t.team_batches + t.alone_batches));
+  EXPECT_DOUBLE_EQ(twice.builds_s, 2 * t.builds_s);
+  EXPECT_DOUBLE_EQ(twice.busy_s[1], 2 * t.busy_s[1]);
+  EXPECT_EQ(twice.busy_timed, 2 * t.busy_timed);
   timed.reset_phase_times();
   EXPECT_EQ(timed.phase_times().batched_steps, 0);
   EXPECT_EQ(timed.phase_times().team_batches_s, 0.0);
