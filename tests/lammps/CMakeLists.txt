@@ -12,5 +12,9 @@ target_compile_definitions(lammps_tests PRIVATE
   HOPPER_LMP="${HOPPER_LMP}"
   HOPPER_MPIRUN="${HOPPER_MPIRUN}")
 add_dependencies(lammps_tests hopper)
+# (HWLOC_COMPONENTS=-gl: MPI's hwloc would otherwise look for GPUs on every
+# X display it can open, whatever DISPLAY says, among them the window tests'
+# Xvfb; when that one stops under it, Xlib ends lmp, and MPI_Init fails)
 gtest_discover_tests(lammps_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "lammps" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  PROPERTIES LABELS "lammps" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+  ENVIRONMENT "HWLOC_COMPONENTS=-gl")
