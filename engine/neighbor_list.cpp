@@ -316,14 +316,16 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       wrow[i + 1] += wrow[i];
     }
   } else {
-    // thread t finds the rows of the grains it takes in the force phase's
-    // even split (team_first), then copies them to their place in the list
-    // and sums their counts: the entries it writes are those its forces
-    // read first
+    // thread t finds the rows of an even share of the grains, then copies
+    // them to their place in the list and sums their counts (the parts
+    // follow each other in slot order, so the list is the same for any
+    // split; one in whole blocks, as team_first's, leaves the lower thread
+    // up to a block more than its share)
+    const auto first = [n, T](int t) {
+      return n * static_cast<size_t>(t) / static_cast<size_t>(T);
+    };
     s_parts.resize(static_cast<size_t>(T));
-    pool->run([&](int t) {
-      scan(team_first(n, t, T), team_first(n, t + 1, T), s_parts[static_cast<size_t>(t)]);
-    });
+    pool->run([&](int t) { scan(first(t), first(t + 1), s_parts[static_cast<size_t>(t)]); });
     size_t m = 0, wm_total = 0;
     for (const RowPart& P : s_parts) {
       m += P.nc;
@@ -346,7 +348,7 @@ void NeighborList::build(Grains& g, const WallGrains& w, double skin, uint32_t m
       std::copy_n(P.wcol.data(), P.nw, wcol.data() + woff);
       std::copy_n(P.wds.data(), P.nw, wds.data() + woff);
       uint32_t r = static_cast<uint32_t>(off), wr = static_cast<uint32_t>(woff);
-      for (size_t i = team_first(n, t, T), e = team_first(n, t + 1, T); i < e; ++i) {
+      for (size_t i = first(t), e = first(t + 1); i < e; ++i) {
         row[i + 1] = r += row[i + 1];
         wrow[i + 1] = wr += wrow[i + 1];
       }

@@ -106,6 +106,8 @@ class Simulation {
   const Params& params() const { return p_; }
   const Grains& grains() const { return g_; }
   const WallGrains& walls() const { return w_; }
+  // the list's skin: pairs within (d_i + d_j)/2 + skin are listed, cm
+  double skin_cm() const { return skin_; }
   const HopperWalls& hopper() const { return hopper_; }
   const WallShape& wall_shape() const { return shape_; }        // current
   const WallShape& wall_target() const { return target_; }      // where it is going

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/bench.h"
+#include "engine/neighbor_list.h"
 #include "engine/pair_scan.h"
 #include "engine/thread_pool.h"
 
@@ -37,6 +38,33 @@ BENCHMARK(BM_HopperStep)->Args({1500, 1})->Args({1500, 2})->Iterations(300)
     ->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK(BM_HopperStep)->Args({50000, 1})->Args({50000, 2})->Iterations(100)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
+// A list build (NeighborList::build) of the settled hopper, alone and on a
+// team of two: the rows found again at the grains' positions, the springs
+// carried over by slot and the entries indexed, as a step's rebuild between
+// sorts does (the settled state of BM_HopperStep, a build untimed first).
+void BM_ListBuild(benchmark::State& state) {
+  auto s = hopper::make_settled_hopper(state.range(0), 1);
+  hopper::Grains g = s->grains();
+  const hopper::WallGrains& w = s->walls();
+  hopper::NeighborList list = s->neighbors();
+  const uint32_t max_id = *std::max_element(g.id.begin(), g.id.end());
+  const int threads = static_cast<int>(state.range(1));
+  std::unique_ptr<hopper::ThreadPool> pool;
+  if (threads > 1) pool = std::make_unique<hopper::ThreadPool>(threads);
+  list.build(g, w, s->skin_cm(), max_id, true, pool.get());
+  for (auto _ : state) list.build(g, w, s->skin_cm(), max_id, true, pool.get());
+  state.counters["grains"] = static_cast<double>(g.size());
+  state.counters["entries_a_grain"] =
+      static_cast<double>(list.col.size()) / static_cast<double>(g.size());
+}
+
+}  // namespace
+
+BENCHMARK(BM_ListBuild)->Args({1500, 1})->Args({1500, 2})->Args({50000, 1})->Args({50000, 2})
+    ->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 namespace {
 
