@@ -54,8 +54,27 @@ void BM_ListBuild(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(1));
   std::unique_ptr<hopper::ThreadPool> pool;
   if (threads > 1) pool = std::make_unique<hopper::ThreadPool>(threads);
+  // a second state: every grain moved by up to a quarter of the skin
+  // (a fixed pattern), so that the builds take turns between two
+  // different lists, as a run's builds find rows that changed
+  hopper::Grains moved = g;
+  uint64_t h = 88172645463325252ull;
+  const auto rnd = [&h] {   // xorshift64, [-1, 1)
+    h ^= h << 13;
+    h ^= h >> 7;
+    h ^= h << 17;
+    return static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0;
+  };
+  for (size_t i = 0; i < moved.size(); ++i) {
+    moved.x[i] += 0.25 * s->skin_cm() * rnd();
+    moved.y[i] += 0.25 * s->skin_cm() * rnd();
+  }
   list.build(g, w, s->skin_cm(), max_id, true, pool.get());
-  for (auto _ : state) list.build(g, w, s->skin_cm(), max_id, true, pool.get());
+  bool second = false;
+  for (auto _ : state) {
+    list.build(second ? moved : g, w, s->skin_cm(), max_id, true, pool.get());
+    second = !second;
+  }
   state.counters["grains"] = static_cast<double>(g.size());
   state.counters["entries_a_grain"] =
       static_cast<double>(list.col.size()) / static_cast<double>(g.size());
