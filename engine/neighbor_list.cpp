@@ -435,6 +435,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
   const int T = team_size(pool, n);
   s_spill.resize(static_cast<size_t>(T));
   s_count.assign(static_cast<size_t>(T), 0);
+  s_reach.assign(static_cast<size_t>(T), 0);
   const auto on_team = [&](auto&& part) {
     if (T == 1) part(0);
     else pool->run([&](int t) { part(t); });
@@ -450,8 +451,10 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     spill.clear();
     // (only this thread counts into its columns until the next phase)
     std::fill(ptrow + b + 1, ptrow + e + 1, 0u);
+    uint32_t far = 0;   // (a row's partners increase: its last is its farthest)
     for (size_t i = b; i < e; ++i) {
       const double im = inv_m[i], ri = 0.5 * d[i];
+      if (row[i + 1] > row[i]) far = std::max(far, pcol[row[i + 1] - 1] - static_cast<uint32_t>(i));
       for (uint32_t k = row[i]; k < row[i + 1]; ++k) {
         const uint32_t c = pcol[k];
         owner[k] = static_cast<uint32_t>(i);
@@ -467,6 +470,7 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
         wm[k] = 1.0 / im;
       }
     }
+    s_reach[static_cast<size_t>(t)] = far;
     if (refs != nullptr) {
       std::copy(refs->x.begin() + b, refs->x.begin() + e, refs->x_ref.begin() + b);
       std::copy(refs->y.begin() + b, refs->y.begin() + e, refs->y_ref.begin() + b);
@@ -483,6 +487,8 @@ void NeighborList::index_entries(const Grains& g, ThreadPool* pool, Grains* refs
     for (size_t i = b; i < e; ++i) ptrow[i + 1] = sum += ptrow[i + 1];
     s_count[static_cast<size_t>(t)] = sum;
   });
+  reach = 0;
+  for (uint32_t r : s_reach) reach = std::max(reach, r);
   uint32_t total = 0;
   for (uint32_t c : s_count) total += c;
   tk.resize(total);

@@ -112,6 +112,9 @@ struct NeighborList {
   // all its column's pairs left at their places in the transposed index
   // (tf, tt), and sums them there; the others take their column sums
   BigVector<uint32_t> first_row;
+  // the largest col - owner of an entry (0: none): no pair reaches further
+  // up the slots (index_entries)
+  uint32_t reach = 0;
   // grain-wall pairs, CSR by grain slot
   BigVector<uint32_t> wrow;      // n+1
   BigVector<uint32_t> wcol;      // wall grain index
@@ -152,7 +155,7 @@ struct NeighborList {
   };
   std::vector<RowPart> s_parts;   // the rows found by each thread
   std::vector<std::vector<uint32_t>> s_spill;   // index_entries: entries into a later thread's columns
-  std::vector<uint32_t> s_count;
+  std::vector<uint32_t> s_count, s_reach;
   // the list before a build (its springs carried over by slot), and the
   // arrays of the one before it, whose room the build reuses
   BigVector<uint32_t> s_old_row, s_old_col, s_old_wrow, s_old_wcol;

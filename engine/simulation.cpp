@@ -5,6 +5,7 @@
 #include "engine/team_split.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -565,8 +566,12 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
   double* __restrict tt = L.tt.data();
   double* __restrict wds = L.wds.data();
   double* __restrict rtq = row_tq_.data();
-  double* __restrict cfx = col_fx_.data();
-  double* __restrict cfy = col_fy_.data();
+  // (with the scratch sums of one thread's batch, the column sums may be
+  // in the ring: grain j's at j & cmask)
+  const bool ring = kSums && col_ring_mask_ != 0;
+  double* __restrict cfx = ring ? ring_fx_.data() : col_fx_.data();
+  double* __restrict cfy = ring ? ring_fy_.data() : col_fy_.data();
+  const size_t cmask = ring ? col_ring_mask_ : ~size_t{0};
   double* __restrict ctq = col_tq_.data();
 
   // Most listed pairs do not touch (the list holds every pair within the
@@ -664,8 +669,8 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
       ax[at(i)] += fx[q];
       ay[at(i)] += fy[q];
       if (kRotation) rtq[i] += ft[q];
-      *(away ? &sink_x : same ? ax + at(j) : cfx + j) -= fx[q];
-      *(away ? &sink_y : same ? ay + at(j) : cfy + j) -= fy[q];
+      *(away ? &sink_x : same ? ax + at(j) : cfx + (j & cmask)) -= fx[q];
+      *(away ? &sink_y : same ? ay + at(j) : cfy + (j & cmask)) -= fy[q];
       if (kRotation) *(away ? &sink_t : same ? rtq + j : ctq + j) += ft[q];
       if (!kCross) {
         double* const f = away ? tf + 2 * static_cast<size_t>(tpos[k]) : sink_f;
@@ -829,12 +834,18 @@ double Simulation::gather_and_kick(size_t b, size_t e, double half, size_t rows_
   const size_t ob = b - o, oe = e - o;
   const double* fsx = sums_x != nullptr ? sums_x : ax;
   const double* fsy = sums_y != nullptr ? sums_y : ay;
+  // (with the scratch sums, the column sums in the ring where there is
+  // one: [b, e) is within a kFuseGrains range of its own, which the ring's
+  // size is a multiple of, so that it does not wrap)
+  const bool ring = sums_x != nullptr && col_ring_mask_ != 0;
+  double* const csx = ring ? ring_fx_.data() + (b & col_ring_mask_) : cfx + o;
+  double* const csy = ring ? ring_fy_.data() + (b & col_ring_mask_) : cfy + o;
   const double mx =
       drift_max_abs != nullptr
-          ? gather_kick_drift_speed_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, cfx + o, cfy + o,
+          ? gather_kick_drift_speed_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, csx, csy,
                                           inv_m + o, vx + o, vy + o, g_.x.data() + o,
                                           g_.y.data() + o, y_remove_, drift_below, drift_max_abs)
-          : gather_kick_drift_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, cfx + o, cfy + o,
+          : gather_kick_drift_range(ob, oe, p_.run.dt_s, gx, gy, fsx, fsy, csx, csy,
                                     inv_m + o, vx + o, vy + o, g_.x.data() + o, g_.y.data() + o,
                                     g_.x_ref.data() + o, g_.y_ref.data() + o, y_remove_,
                                     drift_below);
@@ -1154,6 +1165,22 @@ void Simulation::batch_steps(int t, int T) {
   }
 }
 
+size_t Simulation::col_ring_for_batch() {
+  const size_t n = g_.size();
+  column_ring_size_ = 0;
+  if (column_ring_ == ColumnRing::kNever || p_.contact.rotation || n <= kFuseGrains) return 0;
+  const size_t size = std::bit_ceil(static_cast<size_t>(nl_.reach) + kFuseGrains);
+  // (where the ring is more than an eighth of the grains, the column
+  // arrays are not that much larger: at 100,000 grains no faster)
+  if (column_ring_ == ColumnRing::kAuto && 8 * size > n) return 0;
+  if (ring_fx_.size() < size) {   // (the new places +0, as the ring between steps)
+    ring_fx_.resize(size);
+    ring_fy_.resize(size);
+  }
+  column_ring_size_ = size;
+  return size - 1;
+}
+
 int64_t Simulation::batch_room(bool& team) const {
   const int T = pool_->size();
   const size_t n = g_.size();
@@ -1270,7 +1297,9 @@ int64_t Simulation::run_batch(int64_t max_steps) {
     if (T > 1) pool_->rest();
     // (the scratch of a batch over more than kFuseGrains grains, once)
     if (n > kFuseGrains && block_sums_.empty()) block_sums_.assign(2 * kFuseGrains, 0.0);
+    col_ring_mask_ = col_ring_for_batch();
     batch_steps(0, 1);
+    col_ring_mask_ = 0;
   }
   int64_t done = batch_done_;
   double p0 = 0.0;

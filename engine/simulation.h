@@ -139,6 +139,17 @@ class Simulation {
   // each turn's steps after its first as one batch, timed as a whole.
   // Results do not depend on it. Off: the team runs every step.
   void set_adaptive_team(bool on) { adaptive_team_ = on; }
+  // One thread's batch over more than kFuseGrains grains, without
+  // rotation, sums the forces of the pairs across blocks into a ring of
+  // places rather than into arrays as long as the grains (col_ring_mask_
+  // below): kAuto where the ring is at most an eighth of the grains (the
+  // arrays then stream from memory on a large hopper, the ring stays in
+  // the cache), kAlways wherever it can, kNever not. Results do not
+  // depend on it. column_ring_size(): the last one-thread batch's ring
+  // (0: none).
+  enum class ColumnRing { kAuto, kAlways, kNever };
+  void set_column_ring(ColumnRing mode) { column_ring_ = mode; }
+  size_t column_ring_size() const { return column_ring_size_; }
   // A probe gives up on the team as soon as two or more turns on it are
   // done and the fastest of them is slower than `ratio` times the median
   // of the alone turns before (a machine whose other vCPU is busy
@@ -357,6 +368,19 @@ class Simulation {
   BigVector<double> col_fx_, col_fy_, col_tq_;
   // one thread's batch: the force sums of kFuseGrains grains, x then y (dyn)
   std::vector<double> block_sums_;
+  // and where the list reaches less far than the grains go (no rotation),
+  // the column sums of its steps with those scratch sums: grain j's at
+  // j & col_ring_mask_ of a ring of col_ring_mask_ + 1 (a power of two,
+  // at least kFuseGrains past the list's reach, so that a grain's place
+  // is summed and cleared by its gather before any row reaches the next
+  // grain to take it), which stays in the cache where col_fx_, col_fy_
+  // would stream from memory; 0: no ring. Zero between steps
+  BigVector<double> ring_fx_, ring_fy_;
+  size_t col_ring_mask_ = 0;
+  ColumnRing column_ring_ = ColumnRing::kAuto;   // set_column_ring()
+  size_t column_ring_size_ = 0;
+  // the ring's mask for one thread's batch over the list as it is (0: none)
+  size_t col_ring_for_batch();
   // a team's batch: the second copy of the state (the copies take turns,
   // StateView), as many grains as the first
   BigVector<double> alt_x_, alt_y_, alt_vx_, alt_vy_, alt_omega_;

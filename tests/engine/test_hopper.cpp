@@ -552,6 +552,68 @@ TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
   }
 }
 
+TEST(Batch, TheColumnRingKeepsTheBitsOfTheColumnArrays) {
+  // one thread's batches over a packing taller than the column ring (the
+  // sums of the pairs across blocks, grain j's at j & mask): the ring
+  // wraps, every place taken by grains a ring apart in turn, with the same
+  // bits as the batches without it and as step(), whose column sums are
+  // arrays over all the grains. A packing squeezed on a floor, 60 grains
+  // wide (plain row order: the list reaches about a row up the slots), 200
+  // rows high, under gravity, with a stir.
+  const auto hash = [](Simulation::ColumnRing ring, bool batches, size_t* ring_size) {
+    Params p;
+    p.run.threads = 1;
+    p.run.skin_d0 = 0.1;
+    const double d = p.d0_cm();
+    Scene scene;
+    scene.gravity_y = -981.0;
+    constexpr int kCols = 60, kRows = 200;
+    const double sp = 0.995 * d;
+    for (int r = 0; r < kRows; ++r)
+      for (int c = 0; c < kCols; ++c) {
+        const double vx = std::sin(0.7 * c + 1.3 * r), vy = std::cos(1.1 * c - 0.4 * r);   // cm/s
+        scene.grains.push_back({sp * c, sp * (r + 1), vx, vy, d});
+      }
+    for (int c = -1; c <= kCols; ++c) scene.walls.push_back({sp * c, 0.0, d});
+    for (int r = 1; r <= kRows + 5; ++r) {
+      scene.walls.push_back({-sp, sp * r, d});
+      scene.walls.push_back({sp * kCols, sp * r, d});
+    }
+    Simulation sim(p, scene);
+    sim.set_column_ring(ring);
+    for (int part = 0; part < 2; ++part) {
+      if (batches) {
+        sim.run(part == 0 ? 50 : 950);
+      } else {
+        for (int k = 0; k < (part == 0 ? 50 : 950); ++k) sim.step();
+      }
+      if (part == 0) {
+        int64_t touching = 0;
+        for (size_t k = 0; k < sim.neighbors().col.size(); ++k)
+          touching += sim.pair_normal_force(k) != 0.0;
+        EXPECT_GT(touching, 3 * sim.in_hopper() / 2);   // pressed together
+      }
+    }
+    EXPECT_GT(sim.list_builds(), 2);   // through list builds
+    *ring_size = sim.column_ring_size();
+    return sim.state_hash();
+  };
+  size_t none = 0, never = 1, automatic = 1, always = 0;
+  const uint64_t steps = hash(Simulation::ColumnRing::kAlways, false, &none);
+  EXPECT_EQ(none, 0u);   // step() has no ring
+  EXPECT_EQ(hash(Simulation::ColumnRing::kNever, true, &never), steps);
+  EXPECT_EQ(never, 0u);
+  EXPECT_EQ(hash(Simulation::ColumnRing::kAlways, true, &always), steps);
+  // a ring of whole ranges of kFuseGrains, shorter than the packing
+  EXPECT_GE(always, 2 * Simulation::kFuseGrains);
+  EXPECT_EQ(always % Simulation::kFuseGrains, 0u);
+  EXPECT_LT(always, 12000u);
+  // on its own, the ring is taken only where it is at most an eighth of
+  // the grains
+  EXPECT_EQ(hash(Simulation::ColumnRing::kAuto, true, &automatic), steps);
+  EXPECT_EQ(automatic, 0u);
+}
+
 TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   // the team probed against running alone, and its split balanced, as with
   // step(): over a whole probe period, the same bits

@@ -102,6 +102,7 @@ void expect_same_list(const NeighborList& a, const NeighborList& b) {
   expect_same_bits(a.first_row, b.first_row, "first_row");
   expect_same_bits(a.wowner, b.wowner, "wowner");
   expect_same_bits(a.wm, b.wm, "wm");
+  EXPECT_EQ(a.reach, b.reach) << "reach";
 }
 
 TEST(NeighborList, SpringsCarriedBySlotAreThoseCarriedByIds) {
@@ -218,6 +219,12 @@ TEST(NeighborList, TheIndexOnATeamIsTheIndexAlone) {
   }
   EXPECT_GT(with_rows, 10u);
   EXPECT_LT(with_rows, g.size());
+  // the list's reach: the farthest any entry's partner is up the slots
+  uint32_t farthest = 0;
+  for (size_t k = 0; k < alone.col.size(); ++k)
+    farthest = std::max(farthest, alone.col[k] - alone.owner[k]);
+  EXPECT_GT(farthest, 1u);
+  EXPECT_EQ(alone.reach, farthest);
 }
 
 // grains one to a cell, in random slots, on a grid of nx x ny cells of 1 cm;
