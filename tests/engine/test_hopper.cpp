@@ -491,6 +491,31 @@ TEST(Batch, RunBatchIsItsStepsOneByOne) {
     }
 }
 
+namespace {
+
+// A packing of cols x rows grains of diameter d (cm) in a box of wall
+// grains under gravity: the floor at y = 0, the sides at x = -s and
+// x = cols s, grain centres s = 0.995 d apart (squeezed) and speeds that
+// differ from grain to grain (a stir of up to 1 cm/s).
+Scene squeezed_packing(int cols, int rows, double d) {
+  Scene scene;
+  scene.gravity_y = -981.0;
+  const double sp = 0.995 * d;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const double vx = std::sin(0.7 * c + 1.3 * r), vy = std::cos(1.1 * c - 0.4 * r);   // cm/s
+      scene.grains.push_back({sp * c, sp * (r + 1), vx, vy, d});
+    }
+  for (int c = -1; c <= cols; ++c) scene.walls.push_back({sp * c, 0.0, d});
+  for (int r = 1; r <= rows + 5; ++r) {
+    scene.walls.push_back({-sp, sp * r, d});
+    scene.walls.push_back({sp * cols, sp * r, d});
+  }
+  return scene;
+}
+
+}  // namespace
+
 TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
   // more grains than kFuseGrains: alone, step() and the batches kick (and
   // drift) each range of grains as soon as its forces are done, the
@@ -506,25 +531,7 @@ TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
       p.run.threads = threads;
       p.run.skin_d0 = 0.1;
       p.contact.rotation = rotation;
-      const double d = p.d0_cm();
-      Scene scene;
-      scene.gravity_y = -981.0;
-      // a box of wall grains: the floor at y = 0, the sides at x = -s and
-      // x = kCols s, grain centres s = 0.995 d apart (squeezed) and speeds
-      // that differ from grain to grain
-      constexpr int kCols = 100, kRows = 50;
-      const double sp = 0.995 * d;
-      for (int r = 0; r < kRows; ++r)
-        for (int c = 0; c < kCols; ++c) {
-          const double vx = std::sin(0.7 * c + 1.3 * r), vy = std::cos(1.1 * c - 0.4 * r);   // cm/s
-          scene.grains.push_back({sp * c, sp * (r + 1), vx, vy, d});
-        }
-      for (int c = -1; c <= kCols; ++c) scene.walls.push_back({sp * c, 0.0, d});
-      for (int r = 1; r <= kRows + 5; ++r) {
-        scene.walls.push_back({-sp, sp * r, d});
-        scene.walls.push_back({sp * kCols, sp * r, d});
-      }
-      Simulation sim(p, scene);
+      Simulation sim(p, squeezed_packing(100, 50, p.d0_cm()));
       EXPECT_GT(static_cast<size_t>(sim.in_hopper()), Simulation::kFuseGrains);
       sim.set_adaptive_team(false);   // every step on the team (where there is one)
       const auto run = [&](int steps) {
@@ -564,22 +571,7 @@ TEST(Batch, TheColumnRingKeepsTheBitsOfTheColumnArrays) {
     Params p;
     p.run.threads = 1;
     p.run.skin_d0 = 0.1;
-    const double d = p.d0_cm();
-    Scene scene;
-    scene.gravity_y = -981.0;
-    constexpr int kCols = 60, kRows = 200;
-    const double sp = 0.995 * d;
-    for (int r = 0; r < kRows; ++r)
-      for (int c = 0; c < kCols; ++c) {
-        const double vx = std::sin(0.7 * c + 1.3 * r), vy = std::cos(1.1 * c - 0.4 * r);   // cm/s
-        scene.grains.push_back({sp * c, sp * (r + 1), vx, vy, d});
-      }
-    for (int c = -1; c <= kCols; ++c) scene.walls.push_back({sp * c, 0.0, d});
-    for (int r = 1; r <= kRows + 5; ++r) {
-      scene.walls.push_back({-sp, sp * r, d});
-      scene.walls.push_back({sp * kCols, sp * r, d});
-    }
-    Simulation sim(p, scene);
+    Simulation sim(p, squeezed_packing(60, 200, p.d0_cm()));
     sim.set_column_ring(ring);
     for (int part = 0; part < 2; ++part) {
       if (batches) {
