@@ -514,6 +514,22 @@ Scene squeezed_packing(int cols, int rows, double d) {
   return scene;
 }
 
+// `steps` steps of `sim`: in batches (run), or one at a time (step)
+void advance(Simulation& sim, int steps, bool batches) {
+  if (batches) {
+    sim.run(steps);
+  } else {
+    for (int k = 0; k < steps; ++k) sim.step();
+  }
+}
+
+// the listed grain pairs that touch
+int64_t touching_pairs(const Simulation& sim) {
+  int64_t count = 0;
+  for (size_t k = 0; k < sim.neighbors().col.size(); ++k) count += sim.pair_normal_force(k) != 0.0;
+  return count;
+}
+
 }  // namespace
 
 TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
@@ -534,23 +550,11 @@ TEST(Batch, APackingOfSeveralFusedRangesHasTheBitsOfTheTeamsPhases) {
       Simulation sim(p, squeezed_packing(100, 50, p.d0_cm()));
       EXPECT_GT(static_cast<size_t>(sim.in_hopper()), Simulation::kFuseGrains);
       sim.set_adaptive_team(false);   // every step on the team (where there is one)
-      const auto run = [&](int steps) {
-        if (batches) {
-          sim.run(steps);
-        } else {
-          for (int k = 0; k < steps; ++k) sim.step();
-        }
-      };
-      const auto touching = [&sim] {
-        int64_t count = 0;
-        for (size_t k = 0; k < sim.neighbors().col.size(); ++k) count += sim.pair_normal_force(k) != 0.0;
-        return count;
-      };
-      run(50);
-      EXPECT_GT(touching(), 3 * sim.in_hopper() / 2);   // pressed together
-      run(2950);   // the packing springs apart, falls back, collides
+      advance(sim, 50, batches);
+      EXPECT_GT(touching_pairs(sim), 3 * sim.in_hopper() / 2);   // pressed together
+      advance(sim, 2950, batches);   // the packing springs apart, falls back, collides
       EXPECT_GT(sim.list_builds(), 3);   // through list builds
-      EXPECT_GT(touching(), 0);
+      EXPECT_GT(touching_pairs(sim), 0);
       return sim.state_hash();
     };
     const uint64_t team = hash(2, false);
@@ -573,19 +577,9 @@ TEST(Batch, TheColumnRingKeepsTheBitsOfTheColumnArrays) {
     p.run.skin_d0 = 0.1;
     Simulation sim(p, squeezed_packing(60, 200, p.d0_cm()));
     sim.set_column_ring(ring);
-    for (int part = 0; part < 2; ++part) {
-      if (batches) {
-        sim.run(part == 0 ? 50 : 950);
-      } else {
-        for (int k = 0; k < (part == 0 ? 50 : 950); ++k) sim.step();
-      }
-      if (part == 0) {
-        int64_t touching = 0;
-        for (size_t k = 0; k < sim.neighbors().col.size(); ++k)
-          touching += sim.pair_normal_force(k) != 0.0;
-        EXPECT_GT(touching, 3 * sim.in_hopper() / 2);   // pressed together
-      }
-    }
+    advance(sim, 50, batches);
+    EXPECT_GT(touching_pairs(sim), 3 * sim.in_hopper() / 2);   // pressed together
+    advance(sim, 950, batches);
     EXPECT_GT(sim.list_builds(), 2);   // through list builds
     *ring_size = sim.column_ring_size();
     return sim.state_hash();
