@@ -64,7 +64,7 @@ void print_phases(int64_t n, int threads, const PhaseSum& s) {
     const double scale = static_cast<double>(t.busy_steps) / static_cast<double>(t.busy_timed);
     for (size_t u = 0; u < t.busy_s.size(); ++u) {
       char b[32];
-      std::snprintf(b, sizeof b, "%s%.0f%%", u == 0 ? "" : " ",
+      std::snprintf(b, sizeof b, "%s%.1f%%", u == 0 ? "" : " ",
                     100.0 * t.busy_s[u] * scale / t.team_batches_s);
       busy += b;
     }

@@ -203,7 +203,7 @@ TEST(Bench, PhasesSplitTheTimedWallTime) {
     // one thread: nothing on a team; two: the team's batches (the bench's
     // runs start with the probe, whose first turns on the team come before
     // it may give up on it; the curve's runs start after 100 steps), and
-    // each of its threads busy for part of them
+    // each of its threads' work shown against them
     EXPECT_EQ(r[0].team, 0.0) << e.out;
     EXPECT_TRUE(r[0].busy.empty()) << e.out;
     if (std::string(mode).empty()) {
@@ -213,11 +213,15 @@ TEST(Bench, PhasesSplitTheTimedWallTime) {
       EXPECT_TRUE(r[1].busy.empty()) << e.out;
       continue;
     }
+    // (a thread the host keeps waiting, as when other tests share the two
+    // vCPUs, can be busy for a few thousandths of the team's batches, which
+    // the table may round to 0.0%: one of the two has work to show)
     ASSERT_EQ(r[1].busy.size(), 2u) << e.out;
     for (double b : r[1].busy) {
-      EXPECT_GT(b, 0.0) << e.out;
+      EXPECT_GE(b, 0.0) << e.out;
       EXPECT_LT(b, 150.0) << e.out;   // (an estimate from every eighth step)
     }
+    EXPECT_GT(r[1].busy[0] + r[1].busy[1], 0.0) << e.out;
   }
   // without --phases, no such table
   const Exec plain = bench("--particles 400 --threads 1 --repeats 1 --steps 100");
