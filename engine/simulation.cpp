@@ -682,8 +682,19 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
   };
   // (a team's batch may cut within a block: the thread's first and last
   // blocks are then parts of blocks)
+  const size_t n_all = g_.size();
   for (size_t bb = begin; bb < end;) {
     const size_t be = std::min(end, (bb | (NeighborList::kBlock - 1)) + 1);
+    // (a large hopper's one-thread batch, where the ring is: the positions
+    // of the block's grains one range of kFuseGrains further on fetched
+    // now, a line at a time, so that the scan of that range, which loads
+    // its rows' and partners' positions out of slot order where the
+    // processor's prefetchers see no stream, finds them in the cache)
+    if (ring && be + kFuseGrains <= n_all)
+      for (size_t i = bb + kFuseGrains; i < be + kFuseGrains; i += 8) {
+        __builtin_prefetch(x + i);
+        __builtin_prefetch(y + i);
+      }
     for (size_t i = bb; i < be; ++i) ax[at(i)] = ay[at(i)] = 0.0;
     if (kRotation)
       for (size_t i = bb; i < be; ++i) alpha[i] = rtq[i] = 0.0;
