@@ -4,14 +4,17 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "app/bench.h"
+#include "engine/big_vector.h"
 #include "engine/neighbor_list.h"
 #include "engine/pair_scan.h"
+#include "engine/simulation.h"
 #include "engine/thread_pool.h"
 
 namespace {
@@ -107,6 +110,74 @@ void BM_SizeCurve(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_SizeCurve)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(10)
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+namespace {
+
+// The least memory traffic of a one-thread step, streamed in the step's own
+// order: range by range of Simulation::kFuseGrains grains, the entries of
+// the range's rows (partner and owner slots, sum of radii: 16 bytes an
+// entry, read), then the grains' 1/m (read) and x, y, vx, vy (read and
+// written back: 72 bytes a grain), with an operation or two an element and
+// no contact law. The arrays are the fresh hopper's own (BM_SizeCurve's
+// state, the list as its last build left it); the state is a copy, so the
+// hopper is not changed. Each iteration times 100 such passes and then,
+// as the step's time to set beside them, 100 steps of the same hopper
+// (run_counting, as BM_SizeCurve): `step_over_floor` is how many times
+// the floor's time a step takes; the step streams more than the floor
+// (the springs and effective masses of the touching pairs, the held bits,
+// the walls), so it is a lower bound of what it moves.
+void BM_MemoryFloor(benchmark::State& state) {
+  auto s = hopper::make_fresh_hopper(state.range(0), 1);
+  auto& sim = *s;
+  hopper::time_steps(sim, 100);
+  double floor_s = 0, step_s = 0, floor_bytes = 0, grain_passes = 0, step_grains = 0;
+  for (auto _ : state) {
+    const hopper::Grains& g = sim.grains();
+    const hopper::NeighborList& L = sim.neighbors();
+    const size_t n = g.size();
+    hopper::BigVector<double> x(g.x), y(g.y), vx(g.vx), vy(g.vy);
+    const double* inv_m = g.inv_m.data();
+    const uint32_t* row = L.row.data();
+    const uint32_t* col = L.col.data();
+    const uint32_t* owner = L.owner.data();
+    const uint64_t* R = reinterpret_cast<const uint64_t*>(L.R.data());
+    const double dt = 1e-9;
+    uint64_t acc = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int pass = 0; pass < kStepsAnIteration; ++pass) {
+      for (size_t b = 0; b < n; b += hopper::Simulation::kFuseGrains) {
+        const size_t e = std::min(n, b + hopper::Simulation::kFuseGrains);
+        for (size_t k = row[b]; k < row[e]; ++k) acc += (owner[k] ^ col[k]) + R[k];
+        for (size_t i = b; i < e; ++i) {
+          vx[i] += dt * inv_m[i];
+          vy[i] -= dt * inv_m[i];
+          x[i] += dt * vx[i];
+          y[i] += dt * vy[i];
+        }
+      }
+      benchmark::DoNotOptimize(acc);
+      benchmark::ClobberMemory();
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    floor_s += std::chrono::duration<double>(t1 - t0).count();
+    floor_bytes += static_cast<double>(kStepsAnIteration) *
+                   (16.0 * static_cast<double>(row[n]) + 72.0 * static_cast<double>(n));
+    grain_passes += static_cast<double>(kStepsAnIteration) * static_cast<double>(n);
+    const auto t2 = std::chrono::steady_clock::now();
+    step_grains += hopper::run_counting(sim, kStepsAnIteration);
+    step_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+  }
+  state.counters["floor_ns_a_grain"] = 1e9 * floor_s / grain_passes;
+  state.counters["step_ns_a_grain"] = 1e9 * step_s / step_grains;
+  state.counters["step_over_floor"] = (step_s / step_grains) / (floor_s / grain_passes);
+  state.counters["floor_bytes_a_grain"] = floor_bytes / grain_passes;
+  state.counters["floor_GB_per_s"] = floor_bytes / floor_s / 1e9;
+}
+
+}  // namespace
+
+BENCHMARK(BM_MemoryFloor)->Arg(1000)->Arg(100000)->Arg(1000000)->Iterations(10)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 namespace {
