@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -141,14 +142,15 @@ void BM_MemoryFloor(benchmark::State& state) {
     const uint32_t* row = L.row.data();
     const uint32_t* col = L.col.data();
     const uint32_t* owner = L.owner.data();
-    const uint64_t* R = reinterpret_cast<const uint64_t*>(L.R.data());
+    const double* R = L.R.data();
     const double dt = 1e-9;
     uint64_t acc = 0;
     const auto t0 = std::chrono::steady_clock::now();
     for (int pass = 0; pass < kStepsAnIteration; ++pass) {
       for (size_t b = 0; b < n; b += hopper::Simulation::kFuseGrains) {
         const size_t e = std::min(n, b + hopper::Simulation::kFuseGrains);
-        for (size_t k = row[b]; k < row[e]; ++k) acc += (owner[k] ^ col[k]) + R[k];
+        for (size_t k = row[b]; k < row[e]; ++k)
+          acc += (owner[k] ^ col[k]) + std::bit_cast<uint64_t>(R[k]);
         for (size_t i = b; i < e; ++i) {
           vx[i] += dt * inv_m[i];
           vy[i] -= dt * inv_m[i];
