@@ -125,9 +125,9 @@ namespace {
 // hopper is not changed. Each iteration times 100 such passes and then,
 // as the step's time to set beside them, 100 steps of the same hopper
 // (run_counting, as BM_SizeCurve): `step_over_floor` is how many times
-// the floor's time a step takes; the step streams more than the floor
+// the floor's time a step takes. The step streams more than the floor
 // (the springs and effective masses of the touching pairs, the held bits,
-// the walls), so it is a lower bound of what it moves.
+// the walls): the floor's bytes are a lower bound of the step's.
 void BM_MemoryFloor(benchmark::State& state) {
   auto s = hopper::make_fresh_hopper(state.range(0), 1);
   auto& sim = *s;
