@@ -365,6 +365,7 @@ void Simulation::advance_walls() {
 // the list
 
 void Simulation::permute(const std::vector<uint32_t>& order) {
+  wave_figures_of_ = -1;
   // the arrays are reordered one by one; on a team, each thread takes every
   // T-th of them
   BigVector<double>* const dv[] = {&g_.x,  &g_.y,     &g_.vx,    &g_.vy,    &g_.ax,
@@ -401,6 +402,7 @@ void Simulation::invalidate() {
 }
 
 void Simulation::rebuild() {
+  wave_figures_of_ = -1;
   // the springs go over by slot while the list is in the grains' slots and
   // the walls' indices (nothing was invalidated, no sort now), else by ids
   const bool sort = ++rebuilds_since_sort_ >= kSortEvery;
@@ -560,7 +562,9 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
   const auto at = [&group](size_t i) { return kSums ? i - group : i; };
   double* __restrict alpha = g_.alpha.data();
   double* __restrict pds = L.ds.data();
-  const HeldBits held{L.held.data(), L.row[begin], L.row[end]};
+  // (in a wave, every row is the thread's, as in its one-pass batch)
+  const size_t rows_b = wave_pass_ ? 0 : begin, rows_e = wave_pass_ ? g_.size() : end;
+  const HeldBits held{L.held.data(), L.row[rows_b], L.row[rows_e]};
   const uint32_t* __restrict tpos = L.tpos.data();
   double* __restrict tf = L.tf.data();
   double* __restrict tt = L.tt.data();
@@ -664,7 +668,7 @@ void Simulation::compute_forces_impl(size_t begin, size_t end, double* sums_x, d
       const uint32_t k = e[q], i = owner[k], j = col[k];
       const bool same = NeighborList::same_block(i, j);
       // (kCross: a partner of a later thread takes the pair itself)
-      const bool away = kCross ? j >= end : !same && (j >= end || first_row[j] < begin);
+      const bool away = kCross ? j >= end : !same && (j >= rows_e || first_row[j] < rows_b);
       pds[k] = s[q];
       ax[at(i)] += fx[q];
       ay[at(i)] += fy[q];
@@ -1053,12 +1057,21 @@ void Simulation::batch_steps(int t, int T) {
   MoveBound bound;
   bool by_speed = false;   // the step's drift keeps the bound
   double m = 0, max_abs = 0;
+  // the last drift's largest squared speed and |x|, |y| (a wave's
+  // start), where its bound was taken from them and held
+  bool speeds_known = false;
+  double last_u2 = 0, last_abs = 0;
   int64_t below = 0, bounded = 0, bounded_short = 0;
   const auto publish = [&](int64_t s) {
+    speeds_known = false;
     if (by_speed) {
       ++bounded;
+      last_u2 = m;
+      last_abs = max_abs;
+      speeds_known = true;
       bound.add_drift(p_.run.dt_s, m, max_abs);
       if (list_expired(bound.cm * bound.cm)) {
+        speeds_known = false;
         ++bounded_short;
         m = max_moved_range(b, e, st[s & 1].x, st[s & 1].y, g_.x_ref.data(), g_.y_ref.data());
         bound.set_computed(m);
@@ -1141,8 +1154,71 @@ void Simulation::batch_steps(int t, int T) {
       const bool scratch = !last && e - b > kFuseGrains;
       double* sx = scratch ? block_sums_.data() : nullptr;
       double* sy = scratch ? block_sums_.data() + kFuseGrains : nullptr;
-      compute_forces_then(b, e, sx, sy,
-                          [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
+      const int wave = scratch && col_ring_mask_ != 0 && wave_steps_ > 1 && by_speed &&
+                               speeds_known && batch_sampler_ == nullptr
+                           ? wave_room(static_cast<int>(std::min<int64_t>(wave_steps_, max - s - 1)),
+                                       bound.cm, last_u2, last_abs)
+                           : 1;
+      if (wave > 1) {
+        // the wave's steps s, s+1, ...: pass p on the grains of range h
+        // once pass p-1 has moved those of the ranges up to h + lag, which
+        // hold every partner of range h's rows (the list's reach); each
+        // pass's drift results kept apart, published in turn after
+        const size_t ranges = (e - b + kFuseGrains - 1) / kFuseGrains;
+        const size_t lag = (static_cast<size_t>(nl_.reach) + kFuseGrains - 1) / kFuseGrains + 1;
+        if (wave_rx_.size() < static_cast<size_t>(wave)) {
+          wave_rx_.resize(static_cast<size_t>(wave));
+          wave_ry_.resize(static_cast<size_t>(wave));
+        }
+        for (int p = 1; p < wave; ++p)
+          if (wave_rx_[p].size() != ring_fx_.size()) {   // (+0, as a ring between steps)
+            wave_rx_[p].assign(ring_fx_.size(), 0.0);
+            wave_ry_[p].assign(ring_fx_.size(), 0.0);
+          }
+        std::array<double, kWaveSteps> pm{}, pa{};
+        std::array<int64_t, kWaveSteps> pb{};
+        wave_pass_ = true;
+        for (size_t tau = 0; tau < ranges + static_cast<size_t>(wave - 1) * lag; ++tau)
+          for (int p = 0; p < wave && tau >= static_cast<size_t>(p) * lag; ++p) {
+            const size_t h = tau - static_cast<size_t>(p) * lag;
+            if (h >= ranges) continue;
+            const size_t rb = b + h * kFuseGrains, re = std::min(e, rb + kFuseGrains);
+            if (p > 0) {
+              std::swap(ring_fx_, wave_rx_[p]);
+              std::swap(ring_fy_, wave_ry_[p]);
+            }
+            compute_forces_then(rb, re, sx, sy, [&](size_t bb, size_t be) {
+              int64_t k = 0;
+              double a = 0;
+              pm[p] = std::max(pm[p], gather_and_kick(bb, be, half, 0, &k, &a, sx, sy));
+              pa[p] = std::max(pa[p], a);
+              pb[p] += k;
+            });
+            if (p > 0) {
+              std::swap(ring_fx_, wave_rx_[p]);
+              std::swap(ring_fy_, wave_ry_[p]);
+            }
+          }
+        wave_pass_ = false;
+        wave_steps_run_ += wave;
+        // the drifts of the steps before the last, as the steps one at a
+        // time publish and then read them (the bound held: wave_room)
+        for (int p = 0; p + 1 < wave; ++p) {
+          m = pm[p];
+          max_abs = pa[p];
+          below = pb[p];
+          publish(s + 1);
+          ++s;
+          if (!by_speed || list_expired(bound.cm * bound.cm) || (outflow_enabled_ && pb[p] > 0))
+            throw std::logic_error("a wave's step outran the bound it was taken on");
+        }
+        m = pm[wave - 1];
+        max_abs = pa[wave - 1];
+        below = pb[wave - 1];
+      } else {
+        compute_forces_then(b, e, sx, sy,
+                            [&](size_t bb, size_t be) { gather(bb, be, 0, last, sx, sy); });
+      }
     } else if (cross) {
       // (every kCrossTimed-th step timed, for the cuts: the thread's work
       // apart from the wait)
@@ -1174,6 +1250,75 @@ void Simulation::batch_steps(int t, int T) {
     batch_below_ = all_below;
     batch_expired_ = expired;
   }
+}
+
+void Simulation::wave_figures(double bound_cm) {
+  const NeighborList& L = nl_;
+  const size_t n = g_.size();
+  // each grain's listed partners: its row, the rows it is the column of,
+  // its walls
+  std::vector<uint32_t> partners(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    partners[i] = (L.row[i + 1] - L.row[i]) + (L.wrow[i + 1] - L.wrow[i]);
+  for (size_t k = 0, m = L.col.size(); k < m; ++k) ++partners[L.col[k]];
+  wave_n_ = wave_n_m_ = 0;
+  for (size_t i = 0; i < n; ++i) {
+    wave_n_ = std::max(wave_n_, static_cast<double>(partners[i]));
+    wave_n_m_ = std::max(wave_n_m_, static_cast<double>(partners[i]) * g_.inv_m[i]);
+  }
+  // the largest overlap of a listed pair now (cm)
+  double xi = 0;
+  for (size_t k = 0, m = L.col.size(); k < m; ++k) {
+    const uint32_t i = L.owner[k], j = L.col[k];
+    const double dx = g_.x[j] - g_.x[i], dy = g_.y[j] - g_.y[i], R = L.R[k];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 < R * R) xi = std::max(xi, R - std::sqrt(r2));
+  }
+  for (size_t k = 0, m = L.wcol.size(); k < m; ++k) {
+    const uint32_t i = L.wowner[k], w = L.wcol[k];
+    const double dx = w_.x[w] - g_.x[i], dy = w_.y[w] - g_.y[i];
+    const double R = 0.5 * g_.d[i] + 0.5 * w_.d[w];
+    const double r2 = dx * dx + dy * dy;
+    if (r2 < R * R) xi = std::max(xi, R - std::sqrt(r2));
+  }
+  wave_xi_ = xi;
+  wave_b0_ = bound_cm;
+  wave_figures_of_ = L.builds;
+}
+
+int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_cm) {
+  if (steps < 2 || p_.contact.rotation) return 1;
+  if (wave_figures_of_ < 0) wave_figures(bound_cm);
+  // every bound rounded up by far more than its operations could round
+  constexpr double kUp = 1.0 + 1e-9;
+  const ContactCoeffs c = coeffs_of(p_);
+  const double dt = p_.run.dt_s;
+  // a touching pair's force: |F_n| <= Y xi + gamma m_eff |v_n| (the clamp
+  // only lowers it), |F_t| <= mu |F_n| (the cap); m_eff <= m of either
+  // grain; |v_n| <= 2 v (the walls stand still)
+  const double law = std::sqrt(1.0 + c.mu * c.mu) * kUp;
+  const double g = std::sqrt(gx_ * gx_ + gy_ * gy_) * kUp;
+  double lowest = HUGE_VAL;   // cm: the lowest centre now
+  if (outflow_enabled_)
+    for (size_t i = 0, n = g_.size(); i < n; ++i) lowest = std::min(lowest, g_.y[i]);
+  double v = std::sqrt(u2) * kUp;   // cm/s: the drifts' speeds, bounded
+  MoveBound moves;                  // the moves since the build, bounded
+  moves.cm = bound_cm;
+  int room = 1;
+  for (; room < steps; ++room) {
+    // the force phase of step `room - 1` of the wave: at positions whose
+    // moves since the build are at most moves.cm, so its overlaps at most
+    // those of wave_figures() plus twice both moves (cm)
+    const double xi = (wave_xi_ + 2.0 * (moves.cm + wave_b0_)) * kUp;
+    const double a = (g + law * (c.Y * xi * wave_n_m_ + 2.0 * c.gamma * v * wave_n_)) * kUp;
+    v = (v + dt * a) * kUp;
+    // its drift: step `room` is taken on the list only if that drift
+    // cannot expire it, nor take a grain below the outlet line
+    moves.add_drift(dt, v * v, (max_abs_cm + 2.0 * skin_) * kUp);
+    if (list_expired(moves.cm * moves.cm)) break;
+    if (outflow_enabled_ && !(lowest - (moves.cm + bound_cm) * kUp > y_remove_)) break;
+  }
+  return room;
 }
 
 size_t Simulation::col_ring_for_batch() {
@@ -1585,6 +1730,7 @@ void Simulation::remove_slots(const std::vector<uint32_t>& slots) {
 }
 
 bool Simulation::reinsert(size_t i) {
+  wave_figures_of_ = -1;
   // a random free place above the pile, inside the walls
   const double r = 0.5 * g_.d[i];
   // the top of the pile: the height below which 98% of the grains lie, so

@@ -150,6 +150,21 @@ class Simulation {
   enum class ColumnRing { kAuto, kAlways, kNever };
   void set_column_ring(ColumnRing mode) { column_ring_ = mode; }
   size_t column_ring_size() const { return column_ring_size_; }
+  // Where that ring is, one thread's batch takes up to kWaveSteps steps
+  // in one pass over the grains (a wave): step s+1 on the grains of one
+  // range right after step s has moved every grain that range's pairs
+  // read, and so on, each step's column sums in a ring of its own, so that
+  // the later steps find the grains' arrays in the cache. A step joins the
+  // wave only where the list's decision for it is known before the steps
+  // before it are done: a bound of the grains' speeds from the contact law
+  // (wave_room) shows that no grain can have moved far enough to expire
+  // the list, nor below the outlet, by then; elsewhere the steps go one
+  // at a time. The same operations either way: results do not depend on
+  // it. set_wave_steps(1): no waves; wave_steps_run(): the steps taken in
+  // waves so far.
+  static constexpr int kWaveSteps = 8;
+  void set_wave_steps(int steps) { wave_steps_ = std::clamp(steps, 1, kWaveSteps); }
+  int64_t wave_steps_run() const { return wave_steps_run_; }
   // A probe gives up on the team as soon as two or more turns on it are
   // done and the fastest of them is slower than `ratio` times the median
   // of the alone turns before (a machine whose other vCPU is busy
@@ -377,6 +392,29 @@ class Simulation {
   // would stream from memory; 0: no ring. Zero between steps
   BigVector<double> ring_fx_, ring_fy_;
   size_t col_ring_mask_ = 0;
+  // a wave (set_wave_steps): the rings of its steps after the first (each
+  // swapped into ring_fx_, ring_fy_ for its ranges), and, while its force
+  // phases run range by range, every row is the thread's (the list's
+  // whole range for the pairs across blocks and the held bits)
+  int wave_steps_ = kWaveSteps;
+  bool wave_pass_ = false;
+  std::vector<BigVector<double>> wave_rx_, wave_ry_;
+  int64_t wave_steps_run_ = 0;
+  // what wave_room() bounds the contact forces with, of the list as it was
+  // when taken (stale: -1, after a build or a change of the slots): the most
+  // listed partners (grains and walls) of a grain, the most of those over
+  // its mass (1/g), the largest overlap of a listed pair then (cm), and the
+  // bound of the grains' moves since the build then (cm)
+  int64_t wave_figures_of_ = -1;
+  double wave_n_ = 0, wave_n_m_ = 0, wave_xi_ = 0, wave_b0_ = 0;
+  void wave_figures(double bound_cm);
+  // how many of the next `steps` steps (at least 1), the first at the
+  // positions the last drift reached, may run in one wave: for each after
+  // the first, the speeds of the drifts before it bounded from the last
+  // drift's (squared, (cm/s)²) and the law's largest forces, and the
+  // moves since the build from `bound_cm` and those speeds, short of
+  // expiring the list, and no grain below the outlet line
+  int wave_room(int steps, double bound_cm, double u2, double max_abs_cm);
   ColumnRing column_ring_ = ColumnRing::kAuto;   // set_column_ring()
   size_t column_ring_size_ = 0;
   // the ring's mask for one thread's batch over the list as it is (0: none)

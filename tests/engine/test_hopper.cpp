@@ -600,6 +600,52 @@ TEST(Batch, TheColumnRingKeepsTheBitsOfTheColumnArrays) {
   EXPECT_EQ(automatic, 0u);
 }
 
+TEST(Batch, AWaveOfStepsKeepsTheBitsOfStepsOneAtATime) {
+  // one thread's batches in waves of steps (set_wave_steps: each step on a
+  // range of grains once the step before has moved every grain its pairs
+  // read) over the packing above, its floor open under its middle ten
+  // grains, which are thrown down and taken out below the floor's centre
+  // line, and through list builds: the same bits as steps one at a time
+  // and as batches without waves. The waves take most steps, but stop
+  // short of each build and of each grain's leaving, where the bound of
+  // the speeds (Simulation::wave_room) cannot keep the list, nor every
+  // grain above the line, for the steps after the first.
+  const auto run = [](int wave, bool batches, int64_t* in_waves, int64_t* left) {
+    Params p;
+    p.run.threads = 1;
+    p.run.skin_d0 = 0.1;
+    const double d = p.d0_cm();
+    Scene scene = squeezed_packing(60, 200, d);
+    std::erase_if(scene.walls, [&](const Scene::Wall& w) {
+      return w.y == 0.0 && std::abs(w.x - 29.5 * 0.995 * d) < 5.0 * d;
+    });
+    for (Scene::Grain& g : scene.grains)
+      if (std::abs(g.x - 29.5 * 0.995 * d) < 5.0 * d && g.y < 10.0 * d) g.vy -= 30.0;   // cm/s
+    scene.outflow = true;
+    scene.y_remove_cm = 0.0;
+    Simulation sim(p, scene);
+    sim.set_column_ring(Simulation::ColumnRing::kAlways);
+    sim.set_wave_steps(wave);
+    advance(sim, 3000, batches);
+    EXPECT_GT(sim.list_builds(), 2);   // through list builds
+    *in_waves = sim.wave_steps_run();
+    *left = 60 * 200 - sim.in_hopper();
+    return sim.state_hash();
+  };
+  int64_t in_waves = -1, left = -1;
+  const uint64_t steps = run(Simulation::kWaveSteps, false, &in_waves, &left);
+  EXPECT_EQ(in_waves, 0);   // step() takes no waves
+  EXPECT_GT(left, 10);      // grains taken out
+  int64_t none = -1, left_none = -1;
+  EXPECT_EQ(run(1, true, &none, &left_none), steps);
+  EXPECT_EQ(none, 0);
+  int64_t waves = -1, left_waves = -1;
+  EXPECT_EQ(run(Simulation::kWaveSteps, true, &waves, &left_waves), steps);
+  EXPECT_EQ(left_waves, left);
+  EXPECT_GT(waves, 1000);   // most steps in waves (1,632)
+  EXPECT_LT(waves, 2990);   // not those the bound refused
+}
+
 TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {
   // the team probed against running alone, and its split balanced, as with
   // step(): over a whole probe period, the same bits
