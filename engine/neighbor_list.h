@@ -166,14 +166,18 @@ struct NeighborList {
   // Sets up the grid over the region that grains and walls occupy.
   void set_grid(double x_min, double x_max, double y_min, double y_max, double cell_cm);
   // Sorts grains into cells and fills `order`: the slots by tiles of
-  // kTile x kTile cells, the tiles row by row, the cells of a tile row by
-  // row, the grains of a cell in slot order. A hopper at most kTile cells
-  // wide is in plain row order; in a wider one, a grain's neighbours in the
-  // row of cells above are a tile's width of slots away rather than the
-  // hopper's, and fewer pairs cross blocks.
+  // kTile cells across and kTileRows up, the tiles row by row, the cells of
+  // a tile row by row, the grains of a cell in slot order. A hopper at most
+  // kTile cells wide is in plain row order; in a wider one, a grain's
+  // neighbours in the row of cells above are a tile's width of slots away
+  // rather than the hopper's, and fewer pairs cross blocks; the pairs
+  // reach furthest between a tile's top row and the bottom row of the
+  // tile above it, a row of tiles away (the list's reach: kTileRows rows
+  // of cells across the hopper, which the column ring and a wave's lag
+  // follow, Simulation).
   // With a pool, the grains' cells are found on its threads; without
   // with_order, `order` is left as it was (a build needs only the cells).
-  static constexpr int kTile = 64;
+  static constexpr int kTile = 64, kTileRows = 8;
   void bin(const Grains& g, ThreadPool* pool = nullptr, bool with_order = true);
   // Builds both lists for the grains in their current slots, restoring the
   // springs: with springs_by_slot, those of the list itself (still in the

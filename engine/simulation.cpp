@@ -201,6 +201,7 @@ void Simulation::init_common() {
 // live changes
 
 void Simulation::set(std::string_view key, double value) {
+  wave_figures_of_ = -1;
   const FieldSpec* f = find_field(key);
   if (!f) {
     throw ParamError("unknown parameter '" + std::string(key) + "'; did you mean '" +
@@ -258,6 +259,7 @@ void Simulation::set(std::string_view key, double value) {
 }
 
 void Simulation::set(std::string_view key, std::string_view text) {
+  wave_figures_of_ = -1;
   const FieldSpec* f = find_field(key);
   if (!f) {
     throw ParamError("unknown parameter '" + std::string(key) + "'; did you mean '" +
@@ -1155,6 +1157,7 @@ void Simulation::batch_steps(int t, int T) {
       double* sx = scratch ? block_sums_.data() : nullptr;
       double* sy = scratch ? block_sums_.data() + kFuseGrains : nullptr;
       const int wave = scratch && col_ring_mask_ != 0 && wave_steps_ > 1 && by_speed &&
+                               e - b >= wave_min_grains_ &&
                                speeds_known && batch_sampler_ == nullptr
                            ? wave_room(static_cast<int>(std::min<int64_t>(wave_steps_, max - s - 1)),
                                        bound.cm, last_u2, last_abs)
@@ -1298,12 +1301,13 @@ int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_
   // grain; |v_n| <= 2 v (the walls stand still)
   const double law = std::sqrt(1.0 + c.mu * c.mu) * kUp;
   const double g = std::sqrt(gx_ * gx_ + gy_ * gy_) * kUp;
-  double lowest = HUGE_VAL;   // cm: the lowest centre now
-  if (outflow_enabled_)
-    for (size_t i = 0, n = g_.size(); i < n; ++i) lowest = std::min(lowest, g_.y[i]);
   double v = std::sqrt(u2) * kUp;   // cm/s: the drifts' speeds, bounded
   MoveBound moves;                  // the moves since the build, bounded
   moves.cm = bound_cm;
+  // cm: the lowest centre now (found only once a second step would keep
+  // the list: near a build, where none would, the grains are not read)
+  double lowest = HUGE_VAL;
+  bool lowest_found = !outflow_enabled_;
   int room = 1;
   for (; room < steps; ++room) {
     // the force phase of step `room - 1` of the wave: at positions whose
@@ -1316,6 +1320,10 @@ int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_
     // cannot expire it, nor take a grain below the outlet line
     moves.add_drift(dt, v * v, (max_abs_cm + 2.0 * skin_) * kUp);
     if (list_expired(moves.cm * moves.cm)) break;
+    if (!lowest_found) {
+      for (size_t i = 0, n = g_.size(); i < n; ++i) lowest = std::min(lowest, g_.y[i]);
+      lowest_found = true;
+    }
     if (outflow_enabled_ && !(lowest - (moves.cm + bound_cm) * kUp > y_remove_)) break;
   }
   return room;

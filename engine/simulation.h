@@ -161,9 +161,14 @@ class Simulation {
   // the list, nor below the outlet, by then; elsewhere the steps go one
   // at a time. The same operations either way: results do not depend on
   // it. set_wave_steps(1): no waves; wave_steps_run(): the steps taken in
-  // waves so far.
+  // waves so far. Waves are taken on hoppers of kWaveMinGrains grains and
+  // more (set_wave_min_grains), where a step's arrays no longer fit the
+  // caches: on the machine measured, waves were slower than steps one at a
+  // time at 100,000 grains and no faster at 200,000 (docs/performance.md).
   static constexpr int kWaveSteps = 8;
+  static constexpr size_t kWaveMinGrains = 250000;
   void set_wave_steps(int steps) { wave_steps_ = std::clamp(steps, 1, kWaveSteps); }
+  void set_wave_min_grains(size_t grains) { wave_min_grains_ = grains; }
   int64_t wave_steps_run() const { return wave_steps_run_; }
   // A probe gives up on the team as soon as two or more turns on it are
   // done and the fastest of them is slower than `ratio` times the median
@@ -397,6 +402,7 @@ class Simulation {
   // phases run range by range, every row is the thread's (the list's
   // whole range for the pairs across blocks and the held bits)
   int wave_steps_ = kWaveSteps;
+  size_t wave_min_grains_ = kWaveMinGrains;
   bool wave_pass_ = false;
   std::vector<BigVector<double>> wave_rx_, wave_ry_;
   int64_t wave_steps_run_ = 0;

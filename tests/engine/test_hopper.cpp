@@ -610,7 +610,8 @@ TEST(Batch, AWaveOfStepsKeepsTheBitsOfStepsOneAtATime) {
   // short of each build and of each grain's leaving, where the bound of
   // the speeds (Simulation::wave_room) cannot keep the list, nor every
   // grain above the line, for the steps after the first.
-  const auto run = [](int wave, bool batches, int64_t* in_waves, int64_t* left) {
+  const auto run = [](int wave, bool batches, int64_t* in_waves, int64_t* left,
+                      size_t min_grains = 0) {
     Params p;
     p.run.threads = 1;
     p.run.skin_d0 = 0.1;
@@ -625,6 +626,7 @@ TEST(Batch, AWaveOfStepsKeepsTheBitsOfStepsOneAtATime) {
     scene.y_remove_cm = 0.0;
     Simulation sim(p, scene);
     sim.set_column_ring(Simulation::ColumnRing::kAlways);
+    sim.set_wave_min_grains(min_grains);   // (on their own, waves wait for larger hoppers)
     sim.set_wave_steps(wave);
     advance(sim, 3000, batches);
     EXPECT_GT(sim.list_builds(), 2);   // through list builds
@@ -644,6 +646,11 @@ TEST(Batch, AWaveOfStepsKeepsTheBitsOfStepsOneAtATime) {
   EXPECT_EQ(left_waves, left);
   EXPECT_GT(waves, 1000);   // most steps in waves (1,632)
   EXPECT_LT(waves, 2990);   // not those the bound refused
+  // on its own, a hopper of 12,000 grains takes no waves
+  int64_t small = -1, left_small = -1;
+  EXPECT_EQ(run(Simulation::kWaveSteps, true, &small, &left_small, Simulation::kWaveMinGrains),
+            steps);
+  EXPECT_EQ(small, 0);
 }
 
 TEST(Batch, TheProbeAndTheBalanceKeepTheirSteps) {

@@ -383,7 +383,7 @@ TEST(NeighborList, RemovingGrainsKeepsTheRestAsABuildWould) {
 }
 
 TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
-  constexpr int T = NeighborList::kTile;
+  constexpr int T = NeighborList::kTile, H = NeighborList::kTileRows;
   // at most a tile wide: row by row of cells
   {
     const auto cells = binned_cells(T, 5, 1);
@@ -394,19 +394,22 @@ TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
     }
   }
   // wider and taller than a tile, with partial tiles at the right and the top
-  const int nx = 2 * T + 7, ny = T + 3;
+  const int nx = 2 * T + 7, ny = 2 * H + 3;
   const auto cells = binned_cells(nx, ny, 2);
   ASSERT_EQ(cells.size(), static_cast<size_t>(nx) * ny);
   std::vector<std::pair<int, int>> expected;
-  for (int ty = 0; ty < ny; ty += T)
+  for (int ty = 0; ty < ny; ty += H)
     for (int tx = 0; tx < nx; tx += T)
-      for (int cy = ty; cy < std::min(ny, ty + T); ++cy)
+      for (int cy = ty; cy < std::min(ny, ty + H); ++cy)
         for (int cx = tx; cx < std::min(nx, tx + T); ++cx) expected.emplace_back(cx, cy);
   EXPECT_EQ(cells, expected);
   // the first tile's rows, then the second tile's: the grain after the
-  // first tile's first row is the first of its second row
+  // first tile's first row is the first of its second row; the second
+  // tile begins at the bottom row, a tile to the right; the second row of
+  // tiles begins H rows up, at the left
   EXPECT_EQ(cells[static_cast<size_t>(T)], std::make_pair(0, 1));
-  EXPECT_EQ(cells[static_cast<size_t>(T) * T], std::make_pair(T, 0));
+  EXPECT_EQ(cells[static_cast<size_t>(T) * H], std::make_pair(T, 0));
+  EXPECT_EQ(cells[static_cast<size_t>(nx) * H], std::make_pair(0, H));
 }
 
 }  // namespace
