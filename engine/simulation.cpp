@@ -1165,10 +1165,13 @@ void Simulation::batch_steps(int t, int T) {
       if (wave > 1) {
         // the wave's steps s, s+1, ...: pass p on the grains of range h
         // once pass p-1 has moved those of the ranges up to h + lag, which
-        // hold every partner of range h's rows (the list's reach); each
-        // pass's drift results kept apart, published in turn after
+        // hold every partner of range h's rows (the list's reach: a pair's
+        // partner is at most reach slots above its row's grain), and
+        // pass p-1 reads no grain below range h + lag then; each pass's
+        // drift results kept apart, published in turn after
         const size_t ranges = (e - b + kFuseGrains - 1) / kFuseGrains;
-        const size_t lag = (static_cast<size_t>(nl_.reach) + kFuseGrains - 1) / kFuseGrains + 1;
+        const size_t lag = std::max<size_t>(
+            1, (static_cast<size_t>(nl_.reach) + kFuseGrains - 1) / kFuseGrains);
         if (wave_rx_.size() < static_cast<size_t>(wave)) {
           wave_rx_.resize(static_cast<size_t>(wave));
           wave_ry_.resize(static_cast<size_t>(wave));
