@@ -79,9 +79,10 @@ void NeighborList::bin(const Grains& g, ThreadPool* pool, bool with_order) {
   order.resize(n);
   size_t out = 0;
   const int nx = grid.nx, ny = grid.ny;
-  for (int ty = 0; ty < ny; ty += kTileRows)
+  const int rows = tile_rows(n);
+  for (int ty = 0; ty < ny; ty += rows)
     for (int tx = 0; tx < nx; tx += kTile)
-      for (int cy = ty; cy < std::min(ny, ty + kTileRows); ++cy) {
+      for (int cy = ty; cy < std::min(ny, ty + rows); ++cy) {
         const size_t c0 = static_cast<size_t>(cy) * static_cast<size_t>(nx);
         const uint32_t q1 = cell_start[c0 + static_cast<size_t>(std::min(nx, tx + kTile))];
         for (uint32_t q = cell_start[c0 + static_cast<size_t>(tx)]; q < q1; ++q)

@@ -166,18 +166,24 @@ struct NeighborList {
   // Sets up the grid over the region that grains and walls occupy.
   void set_grid(double x_min, double x_max, double y_min, double y_max, double cell_cm);
   // Sorts grains into cells and fills `order`: the slots by tiles of
-  // kTile cells across and kTileRows up, the tiles row by row, the cells of
-  // a tile row by row, the grains of a cell in slot order. A hopper at most
-  // kTile cells wide is in plain row order; in a wider one, a grain's
+  // kTile cells across and tile_rows() up, the tiles row by row, the cells
+  // of a tile row by row, the grains of a cell in slot order. A hopper at
+  // most kTile cells wide is in plain row order; in a wider one, a grain's
   // neighbours in the row of cells above are a tile's width of slots away
   // rather than the hopper's, and fewer pairs cross blocks; the pairs
   // reach furthest between a tile's top row and the bottom row of the
-  // tile above it, a row of tiles away (the list's reach: kTileRows rows
+  // tile above it, a row of tiles away (the list's reach: tile_rows() rows
   // of cells across the hopper, which the column ring and a wave's lag
-  // follow, Simulation).
+  // follow, Simulation). The tiles are square below kShortTilesFrom
+  // grains, kShortTileRows rows up from there, where a wave's steps
+  // (Simulation::set_wave_steps) lag each other by the reach: the short
+  // tiles were 3-6% slower at 10,000 and 100,000 grains, and the waves
+  // over them 1.4 times as fast at 1,000,000 (docs/performance.md).
+  static constexpr int kTile = 64, kShortTileRows = 8;
+  static constexpr size_t kShortTilesFrom = 250000;
+  static int tile_rows(size_t grains) { return grains >= kShortTilesFrom ? kShortTileRows : kTile; }
   // With a pool, the grains' cells are found on its threads; without
   // with_order, `order` is left as it was (a build needs only the cells).
-  static constexpr int kTile = 64, kTileRows = 8;
   void bin(const Grains& g, ThreadPool* pool = nullptr, bool with_order = true);
   // Builds both lists for the grains in their current slots, restoring the
   // springs: with springs_by_slot, those of the list itself (still in the

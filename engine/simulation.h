@@ -166,7 +166,7 @@ class Simulation {
   // caches: on the machine measured, waves were slower than steps one at a
   // time at 100,000 grains and no faster at 200,000 (docs/performance.md).
   static constexpr int kWaveSteps = 8;
-  static constexpr size_t kWaveMinGrains = 250000;
+  static constexpr size_t kWaveMinGrains = NeighborList::kShortTilesFrom;
   void set_wave_steps(int steps) { wave_steps_ = std::clamp(steps, 1, kWaveSteps); }
   void set_wave_min_grains(size_t grains) { wave_min_grains_ = grains; }
   int64_t wave_steps_run() const { return wave_steps_run_; }

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <type_traits>
 #include <utility>
+#include <string>
 #include <vector>
 
 #include "engine/fill.h"
@@ -383,7 +384,7 @@ TEST(NeighborList, RemovingGrainsKeepsTheRestAsABuildWould) {
 }
 
 TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
-  constexpr int T = NeighborList::kTile, H = NeighborList::kTileRows;
+  constexpr int T = NeighborList::kTile;
   // at most a tile wide: row by row of cells
   {
     const auto cells = binned_cells(T, 5, 1);
@@ -393,23 +394,31 @@ TEST(NeighborList, BinOrdersNarrowGridsByRowsAndWideOnesByTiles) {
       EXPECT_EQ(cells[k].second, static_cast<int>(k) / T) << k;
     }
   }
-  // wider and taller than a tile, with partial tiles at the right and the top
-  const int nx = 2 * T + 7, ny = 2 * H + 3;
-  const auto cells = binned_cells(nx, ny, 2);
-  ASSERT_EQ(cells.size(), static_cast<size_t>(nx) * ny);
-  std::vector<std::pair<int, int>> expected;
-  for (int ty = 0; ty < ny; ty += H)
-    for (int tx = 0; tx < nx; tx += T)
-      for (int cy = ty; cy < std::min(ny, ty + H); ++cy)
-        for (int cx = tx; cx < std::min(nx, tx + T); ++cx) expected.emplace_back(cx, cy);
-  EXPECT_EQ(cells, expected);
-  // the first tile's rows, then the second tile's: the grain after the
-  // first tile's first row is the first of its second row; the second
-  // tile begins at the bottom row, a tile to the right; the second row of
-  // tiles begins H rows up, at the left
-  EXPECT_EQ(cells[static_cast<size_t>(T)], std::make_pair(0, 1));
-  EXPECT_EQ(cells[static_cast<size_t>(T) * H], std::make_pair(T, 0));
-  EXPECT_EQ(cells[static_cast<size_t>(nx) * H], std::make_pair(0, H));
+  // wider and taller than a tile, with partial tiles at the right and the
+  // top: square tiles, and from kShortTilesFrom grains (one a cell here)
+  // tiles kShortTileRows rows up
+  EXPECT_EQ(NeighborList::tile_rows(NeighborList::kShortTilesFrom - 1), T);
+  EXPECT_EQ(NeighborList::tile_rows(NeighborList::kShortTilesFrom), NeighborList::kShortTileRows);
+  const int nx = 2 * T + 7;
+  for (const int ny : {T + 3, static_cast<int>(NeighborList::kShortTilesFrom / nx) + 3}) {
+    const int H = NeighborList::tile_rows(static_cast<size_t>(nx) * static_cast<size_t>(ny));
+    SCOPED_TRACE("tiles " + std::to_string(T) + " x " + std::to_string(H));
+    const auto cells = binned_cells(nx, ny, 2);
+    ASSERT_EQ(cells.size(), static_cast<size_t>(nx) * ny);
+    std::vector<std::pair<int, int>> expected;
+    for (int ty = 0; ty < ny; ty += H)
+      for (int tx = 0; tx < nx; tx += T)
+        for (int cy = ty; cy < std::min(ny, ty + H); ++cy)
+          for (int cx = tx; cx < std::min(nx, tx + T); ++cx) expected.emplace_back(cx, cy);
+    EXPECT_EQ(cells, expected);
+    // the first tile's rows, then the second tile's: the grain after the
+    // first tile's first row is the first of its second row; the second
+    // tile begins at the bottom row, a tile to the right; the second row
+    // of tiles H rows up, at the left
+    EXPECT_EQ(cells[static_cast<size_t>(T)], std::make_pair(0, 1));
+    EXPECT_EQ(cells[static_cast<size_t>(T) * H], std::make_pair(T, 0));
+    EXPECT_EQ(cells[static_cast<size_t>(nx) * H], std::make_pair(0, H));
+  }
 }
 
 }  // namespace
