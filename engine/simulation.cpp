@@ -1288,6 +1288,9 @@ void Simulation::wave_figures(double bound_cm) {
     if (r2 < R * R) xi = std::max(xi, R - std::sqrt(r2));
   }
   wave_xi_ = xi;
+  double lowest = HUGE_VAL;
+  for (size_t i = 0; i < n; ++i) lowest = std::min(lowest, g_.y[i]);
+  wave_lowest_ = lowest;
   wave_b0_ = bound_cm;
   wave_figures_of_ = L.builds;
 }
@@ -1307,10 +1310,6 @@ int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_
   double v = std::sqrt(u2) * kUp;   // cm/s: the drifts' speeds, bounded
   MoveBound moves;                  // the moves since the build, bounded
   moves.cm = bound_cm;
-  // cm: the lowest centre now (found only once a second step would keep
-  // the list: near a build, where none would, the grains are not read)
-  double lowest = HUGE_VAL;
-  bool lowest_found = !outflow_enabled_;
   int room = 1;
   for (; room < steps; ++room) {
     // the force phase of step `room - 1` of the wave: at positions whose
@@ -1323,11 +1322,8 @@ int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_
     // cannot expire it, nor take a grain below the outlet line
     moves.add_drift(dt, v * v, (max_abs_cm + 2.0 * skin_) * kUp);
     if (list_expired(moves.cm * moves.cm)) break;
-    if (!lowest_found) {
-      for (size_t i = 0, n = g_.size(); i < n; ++i) lowest = std::min(lowest, g_.y[i]);
-      lowest_found = true;
-    }
-    if (outflow_enabled_ && !(lowest - (moves.cm + bound_cm) * kUp > y_remove_)) break;
+    // (a centre is at most both moves below where wave_figures() found it)
+    if (outflow_enabled_ && !(wave_lowest_ - (moves.cm + wave_b0_) * kUp > y_remove_)) break;
   }
   return room;
 }

@@ -409,17 +409,19 @@ class Simulation {
   // what wave_room() bounds the contact forces with, of the list as it was
   // when taken (stale: -1, after a build or a change of the slots): the most
   // listed partners (grains and walls) of a grain, the most of those over
-  // its mass (1/g), the largest overlap of a listed pair then (cm), and the
-  // bound of the grains' moves since the build then (cm)
+  // its mass (1/g), the largest overlap of a listed pair then (cm), the
+  // lowest centre then (cm), and the bound of the grains' moves since the
+  // build then (cm)
   int64_t wave_figures_of_ = -1;
-  double wave_n_ = 0, wave_n_m_ = 0, wave_xi_ = 0, wave_b0_ = 0;
+  double wave_n_ = 0, wave_n_m_ = 0, wave_xi_ = 0, wave_lowest_ = 0, wave_b0_ = 0;
   void wave_figures(double bound_cm);
   // how many of the next `steps` steps (at least 1), the first at the
   // positions the last drift reached, may run in one wave: for each after
   // the first, the speeds of the drifts before it bounded from the last
   // drift's (squared, (cm/s)²) and the law's largest forces, and the
   // moves since the build from `bound_cm` and those speeds, short of
-  // expiring the list, and no grain below the outlet line
+  // expiring the list, and every centre above the outlet line by more
+  // than those moves and the moves before wave_figures()
   int wave_room(int steps, double bound_cm, double u2, double max_abs_cm);
   ColumnRing column_ring_ = ColumnRing::kAuto;   // set_column_ring()
   size_t column_ring_size_ = 0;
