@@ -1263,7 +1263,8 @@ void Simulation::wave_figures(double bound_cm) {
   const size_t n = g_.size();
   // each grain's listed partners: its row, the rows it is the column of,
   // its walls
-  std::vector<uint32_t> partners(n, 0);
+  std::vector<uint32_t>& partners = wave_partners_;   // (its room kept)
+  partners.resize(n);
   for (size_t i = 0; i < n; ++i)
     partners[i] = (L.row[i + 1] - L.row[i]) + (L.wrow[i + 1] - L.wrow[i]);
   for (size_t k = 0, m = L.col.size(); k < m; ++k) ++partners[L.col[k]];

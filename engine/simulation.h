@@ -414,6 +414,7 @@ class Simulation {
   // build then (cm)
   int64_t wave_figures_of_ = -1;
   double wave_n_ = 0, wave_n_m_ = 0, wave_xi_ = 0, wave_lowest_ = 0, wave_b0_ = 0;
+  std::vector<uint32_t> wave_partners_;   // wave_figures()'s count a grain
   void wave_figures(double bound_cm);
   // how many of the next `steps` steps (at least 1), the first at the
   // positions the last drift reached, may run in one wave: for each after
