@@ -201,7 +201,7 @@ void Simulation::init_common() {
 // live changes
 
 void Simulation::set(std::string_view key, double value) {
-  wave_figures_of_ = -1;
+  wave_figures_fresh_ = false;
   const FieldSpec* f = find_field(key);
   if (!f) {
     throw ParamError("unknown parameter '" + std::string(key) + "'; did you mean '" +
@@ -259,7 +259,7 @@ void Simulation::set(std::string_view key, double value) {
 }
 
 void Simulation::set(std::string_view key, std::string_view text) {
-  wave_figures_of_ = -1;
+  wave_figures_fresh_ = false;
   const FieldSpec* f = find_field(key);
   if (!f) {
     throw ParamError("unknown parameter '" + std::string(key) + "'; did you mean '" +
@@ -367,7 +367,7 @@ void Simulation::advance_walls() {
 // the list
 
 void Simulation::permute(const std::vector<uint32_t>& order) {
-  wave_figures_of_ = -1;
+  wave_figures_fresh_ = false;
   // the arrays are reordered one by one; on a team, each thread takes every
   // T-th of them
   BigVector<double>* const dv[] = {&g_.x,  &g_.y,     &g_.vx,    &g_.vy,    &g_.ax,
@@ -404,7 +404,7 @@ void Simulation::invalidate() {
 }
 
 void Simulation::rebuild() {
-  wave_figures_of_ = -1;
+  wave_figures_fresh_ = false;
   // the springs go over by slot while the list is in the grains' slots and
   // the walls' indices (nothing was invalidated, no sort now), else by ids
   const bool sort = ++rebuilds_since_sort_ >= kSortEvery;
@@ -1096,18 +1096,25 @@ void Simulation::batch_steps(int t, int T) {
   };
   // the second half kick of [i, i_end), and, at every step but the
   // batch's last, at once the next step's half kick and drift
+  // (the drift's results added to to_m, to_abs, to_below: a wave keeps
+  // each of its steps' apart)
+  const auto gather_into = [&](size_t i, size_t i_end, size_t rows_from, const double* sums_x,
+                               const double* sums_y, double& to_m, double& to_abs,
+                               int64_t& to_below) {
+    int64_t k = 0;
+    double a = 0;
+    to_m = std::max(to_m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr,
+                                          sums_x, sums_y));
+    to_abs = std::max(to_abs, a);
+    to_below += k;
+  };
   const auto gather = [&](size_t i, size_t i_end, size_t rows_from, bool last,
                           const double* sums_x = nullptr, const double* sums_y = nullptr) {
     if (last) {
       gather_and_kick(i, i_end, half, rows_from);
       return;
     }
-    int64_t k = 0;
-    double a = 0;
-    m = std::max(m, gather_and_kick(i, i_end, half, rows_from, &k, by_speed ? &a : nullptr,
-                                    sums_x, sums_y));
-    max_abs = std::max(max_abs, a);
-    below += k;
+    gather_into(i, i_end, rows_from, sums_x, sums_y, m, max_abs, below);
   };
   // the same from the state's copy `from` into `to`
   const auto gather_to = [&](bool last, const StateView& from, const StateView& to) {
@@ -1194,11 +1201,7 @@ void Simulation::batch_steps(int t, int T) {
               std::swap(ring_fy_, wave_ry_[p]);
             }
             compute_forces_then(rb, re, sx, sy, [&](size_t bb, size_t be) {
-              int64_t k = 0;
-              double a = 0;
-              pm[p] = std::max(pm[p], gather_and_kick(bb, be, half, 0, &k, &a, sx, sy));
-              pa[p] = std::max(pa[p], a);
-              pb[p] += k;
+              gather_into(bb, be, 0, sx, sy, pm[p], pa[p], pb[p]);
             });
             if (p > 0) {
               std::swap(ring_fx_, wave_rx_[p]);
@@ -1293,12 +1296,12 @@ void Simulation::wave_figures(double bound_cm) {
   for (size_t i = 0; i < n; ++i) lowest = std::min(lowest, g_.y[i]);
   wave_lowest_ = lowest;
   wave_b0_ = bound_cm;
-  wave_figures_of_ = L.builds;
+  wave_figures_fresh_ = true;
 }
 
 int Simulation::wave_room(int steps, double bound_cm, double u2, double max_abs_cm) {
   if (steps < 2 || p_.contact.rotation) return 1;
-  if (wave_figures_of_ < 0) wave_figures(bound_cm);
+  if (!wave_figures_fresh_) wave_figures(bound_cm);
   // every bound rounded up by far more than its operations could round
   constexpr double kUp = 1.0 + 1e-9;
   const ContactCoeffs c = coeffs_of(p_);
@@ -1738,7 +1741,7 @@ void Simulation::remove_slots(const std::vector<uint32_t>& slots) {
 }
 
 bool Simulation::reinsert(size_t i) {
-  wave_figures_of_ = -1;
+  wave_figures_fresh_ = false;
   // a random free place above the pile, inside the walls
   const double r = 0.5 * g_.d[i];
   // the top of the pile: the height below which 98% of the grains lie, so

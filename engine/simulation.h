@@ -407,12 +407,13 @@ class Simulation {
   std::vector<BigVector<double>> wave_rx_, wave_ry_;
   int64_t wave_steps_run_ = 0;
   // what wave_room() bounds the contact forces with, of the list as it was
-  // when taken (stale: -1, after a build or a change of the slots): the most
+  // when taken (not fresh after a build, a change of the slots or a live
+  // change): the most
   // listed partners (grains and walls) of a grain, the most of those over
   // its mass (1/g), the largest overlap of a listed pair then (cm), the
   // lowest centre then (cm), and the bound of the grains' moves since the
   // build then (cm)
-  int64_t wave_figures_of_ = -1;
+  bool wave_figures_fresh_ = false;
   double wave_n_ = 0, wave_n_m_ = 0, wave_xi_ = 0, wave_lowest_ = 0, wave_b0_ = 0;
   std::vector<uint32_t> wave_partners_;   // wave_figures()'s count a grain
   void wave_figures(double bound_cm);
